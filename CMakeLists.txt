@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.20)
+project(ramus VERSION 0.1.0 LANGUAGES CXX)
+
+# One build for everything: the core library, the `ramus` CLI, tests, benchmarks.
+option(RAMUS_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(RAMUS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RAMUS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(RAMUS_CGAL_TESTS "Build the CGAL-based mesh checks used by the tests" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Warnings apply to Ramus' own targets only (not to third-party headers).
+add_library(ramus_warnings INTERFACE)
+target_compile_options(ramus_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${RAMUS_WERROR}>:-Werror>)
+
+find_package(glm REQUIRED)
+if(NOT TARGET glm::glm)
+  add_library(glm::glm ALIAS glm)
+endif()
+
+add_subdirectory(native)
+
+if(RAMUS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RAMUS_BUILD_BENCHMARKS)
+  add_subdirectory(tests/bench)
+endif()

@@ -1,0 +1,13 @@
+# The core: one static library, each pipeline stage in its own folder adding its sources.
+add_library(ramus_core STATIC)
+target_include_directories(ramus_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ramus_core PUBLIC glm::glm PRIVATE ramus_warnings)
+target_compile_definitions(ramus_core PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
+
+add_subdirectory(src/lsystem)
+add_subdirectory(src/turtle)
+add_subdirectory(src/skeleton)
+add_subdirectory(src/mesh)
+add_subdirectory(src)
+add_subdirectory(cli)

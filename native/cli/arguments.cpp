@@ -1,0 +1,172 @@
+#include "arguments.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <charconv>
+#include <csignal>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace ramus::cli {
+
+ArgumentParser::ArgumentParser(std::string command, std::string synopsis, std::string description)
+    : command_(std::move(command)), synopsis_(std::move(synopsis)),
+      description_(std::move(description)) {}
+
+void ArgumentParser::add(Option option) { options_.push_back(std::move(option)); }
+
+void ArgumentParser::add_limits(Limits& limits) {
+    auto u64 = [](std::uint64_t& field, std::string name) {
+        return [&field, name](std::string_view v) { field = parse_unsigned(name, v); };
+    };
+    auto u32 = [](std::uint32_t& field, std::string name) {
+        return [&field, name](std::string_view v) {
+            const auto value = parse_unsigned(name, v);
+            if (value > UINT32_MAX) throw UsageError(name + ": value too large");
+            field = static_cast<std::uint32_t>(value);
+        };
+    };
+    add({"--max-modules", "N", "most modules in one word (default " +
+                                   std::to_string(Limits{}.max_modules) + ")",
+         u64(limits.max_modules, "--max-modules")});
+    add({"--max-parameters", "N", "most parameters in one word (default " +
+                                      std::to_string(Limits{}.max_parameters) + ")",
+         u64(limits.max_parameters, "--max-parameters")});
+    add({"--max-steps", "N", "most derivation steps (default " +
+                                 std::to_string(Limits{}.max_steps) + ")",
+         u32(limits.max_steps, "--max-steps")});
+    add({"--max-expression-depth", "N", "deepest expression nesting (default " +
+                                            std::to_string(Limits{}.max_expression_depth) + ")",
+         u32(limits.max_expression_depth, "--max-expression-depth")});
+    add({"--max-branch-depth", "N", "deepest nesting of [ ] (default " +
+                                        std::to_string(Limits{}.max_branch_depth) + ")",
+         u32(limits.max_branch_depth, "--max-branch-depth")});
+}
+
+std::string ArgumentParser::help() const {
+    std::ostringstream out;
+    out << "usage: ramus " << command_ << ' ' << synopsis_ << "\n\n" << description_ << "\n\noptions:\n";
+    for (const auto& o : options_) {
+        std::string head = "  " + o.name + (o.value.empty() ? "" : " " + o.value);
+        out << head;
+        if (head.size() < 28) out << std::string(28 - head.size(), ' ');
+        else out << "\n" << std::string(28, ' ');
+        out << o.help << '\n';
+    }
+    out << "  -h, --help                show this help\n";
+    out << "\nexit status: 0 success, 1 input/output or usage error, 2 grammar error,\n"
+           "3 a limit was reached, 130 interrupted\n";
+    return out.str();
+}
+
+std::optional<std::vector<std::string>> ArgumentParser::parse(int argc, char** argv) {
+    std::vector<std::string> positional;
+    for (int i = 0; i < argc; ++i) {
+        std::string_view arg = argv[i];
+        if (arg == "-h" || arg == "--help") {
+            std::cout << help();
+            return std::nullopt;
+        }
+        if (arg == "--") {
+            for (++i; i < argc; ++i) positional.emplace_back(argv[i]);
+            break;
+        }
+        if (arg.size() > 1 && arg[0] == '-') {
+            std::string_view name = arg, inline_value;
+            bool has_inline = false;
+            if (auto eq = arg.find('='); eq != std::string_view::npos) {
+                name = arg.substr(0, eq);
+                inline_value = arg.substr(eq + 1);
+                has_inline = true;
+            }
+            const Option* found = nullptr;
+            for (const auto& o : options_)
+                if (o.name == name) found = &o;
+            if (!found)
+                throw UsageError("unknown option '" + std::string(name) + "' (see ramus " +
+                                 command_ + " --help)");
+            if (found->value.empty()) {
+                if (has_inline) throw UsageError(found->name + " takes no value");
+                found->apply("");
+            } else if (has_inline) {
+                found->apply(inline_value);
+            } else {
+                if (i + 1 >= argc) throw UsageError(found->name + " needs a value " + found->value);
+                found->apply(argv[++i]);
+            }
+            continue;
+        }
+        positional.emplace_back(arg);
+    }
+    return positional;
+}
+
+std::uint64_t parse_unsigned(std::string_view option, std::string_view text) {
+    std::uint64_t value = 0;
+    auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || end != text.data() + text.size() || text.empty())
+        throw UsageError(std::string(option) + ": expected a non-negative integer, got '" +
+                         std::string(text) + "'");
+    return value;
+}
+
+double parse_double(std::string_view option, std::string_view text) {
+    std::string copy(text);
+    char* end = nullptr;
+    errno = 0;
+    const double value = std::strtod(copy.c_str(), &end);
+    if (copy.empty() || end != copy.c_str() + copy.size() || errno == ERANGE ||
+        !std::isfinite(value))
+        throw UsageError(std::string(option) + ": expected a finite number, got '" + copy + "'");
+    return value;
+}
+
+std::string read_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(path + ": cannot open file");
+    std::ostringstream content;
+    content << in.rdbuf();
+    if (in.bad()) throw Error(path + ": read error");
+    return content.str();
+}
+
+namespace {
+std::atomic<bool> interrupted{false};
+extern "C" void on_interrupt(int) {
+    // A second Ctrl-C kills the process the ordinary way.
+    if (interrupted.exchange(true)) {
+        std::signal(SIGINT, SIG_DFL);
+        std::raise(SIGINT);
+    }
+}
+} // namespace
+
+const std::atomic<bool>& interrupt_flag() { return interrupted; }
+
+void install_interrupt_handler() { std::signal(SIGINT, on_interrupt); }
+
+int run_guarded(const std::function<int()>& body) {
+    try {
+        return body();
+    } catch (const GrammarError& e) {
+        for (const auto& d : e.diagnostics()) std::cerr << d.format() << '\n';
+        if (e.diagnostics().empty()) std::cerr << "error: " << e.what() << '\n';
+        return exit_grammar;
+    } catch (const LimitError& e) {
+        std::cerr << "ramus: " << e.what() << '\n';
+        return exit_limit;
+    } catch (const CancelledError&) {
+        std::cerr << "ramus: interrupted\n";
+        return exit_cancelled;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "ramus: out of memory (lower --steps or the --max-* limits)\n";
+        return exit_limit;
+    } catch (const std::exception& e) {
+        std::cerr << "ramus: " << e.what() << '\n';
+        return exit_io;
+    }
+}
+
+} // namespace ramus::cli

@@ -1,0 +1,32 @@
+// Limits on everything that input size multiplies, and the caller's cancel/progress hooks.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+namespace ramus {
+
+// Defaults are generous for real trees and small enough that an exploding grammar fails in
+// milliseconds. Each field has a CLI flag (named in LimitError's message) and a Python keyword.
+struct Limits {
+    std::uint64_t max_modules = 50'000'000;     // --max-modules: modules in one word
+    std::uint64_t max_parameters = 200'000'000; // --max-parameters: parameters in one word
+    std::uint32_t max_steps = 100'000;          // --max-steps: derivation steps
+    std::uint32_t max_expression_depth = 256;   // --max-expression-depth: nesting of expressions
+    std::uint32_t max_branch_depth = 100'000;   // --max-branch-depth: nesting of [ ]
+};
+
+// Optional hooks from the caller (CLI SIGINT handler, Python cancel flag, Blender's Esc).
+struct Control {
+    const std::atomic<bool>* cancel = nullptr;       // set by the caller to stop the work
+    std::atomic<std::uint64_t>* progress = nullptr;  // units of work done, for progress bars
+
+    bool cancelled() const noexcept {
+        return cancel != nullptr && cancel->load(std::memory_order_relaxed);
+    }
+    void advance(std::uint64_t units) const noexcept {
+        if (progress != nullptr) progress->fetch_add(units, std::memory_order_relaxed);
+    }
+};
+
+} // namespace ramus

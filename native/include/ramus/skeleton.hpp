@@ -1,0 +1,65 @@
+// Stage 2's output: the paper's node tree of contours (Lluch et al., section 2.1, figure 3),
+// stored as flat arrays indexed by node id (structure of arrays), plus instance points.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace ramus {
+
+using NodeId = std::int32_t;
+inline constexpr NodeId no_node = -1;
+
+// A leaf, flower or fruit position left by the turtle (`~`, `@O`): returned apart from the mesh.
+struct Instance {
+    std::uint32_t kind = 0;   // `~(k)`: k; `@O(d)`: the sphere kind below
+    double size = 0.0;        // `@O(d)`: diameter (times width scale); `~`: its second parameter or 1
+    glm::dvec3 position{0.0};
+    glm::dvec3 heading{0.0, 0.0, 1.0}, left{-1.0, 0.0, 0.0}, up{0.0, -1.0, 0.0};
+    static constexpr std::uint32_t sphere_kind = 0xFFFFFFFFu;
+};
+
+// One node per contour. A root node starts each connected piece (the turtle's position at the
+// first drawn segment of the piece); every drawn F/G adds one node at the segment's end, whose
+// parent is the node the segment started from. Children are kept in generation order.
+//
+// The contour of node i is the ellipse where the plane through position[i] with normal
+// contour_normal[i] cuts the cylinder of radius radius[i] around heading[i]: a circle of radius
+// radius[i] when the normal equals the heading, otherwise semi-minor radius[i] and semi-major
+// radius[i] / dot(normal, heading) (the paper's "size depends on thickness and inclination").
+struct Skeleton {
+    // Per node, world space.
+    std::vector<glm::dvec3> position;
+    std::vector<glm::dvec3> heading, left, up; // the turtle frame of the segment ending here
+    std::vector<double> radius;                // segment radius: width / 2 * width scale
+    std::vector<glm::dvec3> contour_normal;    // unit; heading, or the bend's bisector
+    std::vector<NodeId> parent, first_child, next_sibling, last_child;
+    std::vector<std::uint32_t> branch_order;   // bracket depth relative to the piece's root
+    std::vector<double> distance;              // path length from the piece's root
+    std::vector<Instance> instances;
+
+    std::size_t size() const noexcept { return position.size(); }
+    bool is_root(NodeId n) const { return parent[static_cast<std::size_t>(n)] == no_node; }
+    std::size_t child_count(NodeId n) const;
+    std::vector<NodeId> roots() const;
+
+    // Appends a node and links it as the last child of `parent_node` (or as a root).
+    NodeId add_node(NodeId parent_node, const glm::dvec3& position, const glm::dvec3& heading,
+                    const glm::dvec3& left, const glm::dvec3& up, double radius,
+                    std::uint32_t branch_order);
+};
+
+// Sets contour_normal for every node: the bisector of the incoming and outgoing headings where a
+// node continues into exactly one child, the incoming heading otherwise (tips, knots, roots use
+// their own heading).
+void compute_contour_normals(Skeleton& skeleton);
+
+// JSON for `ramus skeleton`: {"nodes": [{"id", "parent", "position", "heading", "left", "up",
+// "radius"}...], "instances": [...]}.
+std::string skeleton_to_json(const Skeleton& skeleton);
+
+} // namespace ramus

@@ -1,0 +1,1 @@
+# Pipeline-wide sources (grow.cpp) are added here.

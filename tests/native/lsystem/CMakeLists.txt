@@ -1,0 +1,1 @@
+ramus_add_test(test_word test_word.cpp)

@@ -1,9 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# ramus_add_test(NAME SOURCES... [LIBS libs...]): a GoogleTest executable registered with CTest.
+# ramus_add_test(NAME SOURCES... [CLI] [LIBS libs...]): a GoogleTest executable registered with
+# CTest. CLI marks tests that run the freshly built `ramus` binary (path in RAMUS_CLI).
 function(ramus_add_test name)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "CLI" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ramus_core ramus_warnings GTest::gtest_main ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/native/src
@@ -11,8 +12,8 @@ function(ramus_add_test name)
   target_compile_definitions(${name} PRIVATE
     RAMUS_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
     RAMUS_CLI="$<TARGET_FILE:ramus>")
-  if(TARGET ramus)
-    add_dependencies(${name} ramus) # tests of the CLI run the freshly built binary
+  if(ARG_CLI)
+    add_dependencies(${name} ramus)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()

@@ -2,6 +2,7 @@
 #include "ramus/word.hpp"
 
 #include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
 
 #include <cmath>
 

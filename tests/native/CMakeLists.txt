@@ -1,1 +1,2 @@
 add_subdirectory(lsystem)
+add_subdirectory(turtle)

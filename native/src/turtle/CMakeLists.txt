@@ -1,1 +1,3 @@
-# Sources of this stage are added here.
+target_sources(ramus_core PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/turtle.cpp
+)

@@ -1,0 +1,32 @@
+// Stage 2 of the pipeline: the drawn word interpreted by a 3-D turtle into the node tree
+// (GRAMMAR.md "The turtle"; Lluch et al. section 2.1).
+#pragma once
+
+#include "ramus/limits.hpp"
+#include "ramus/lsystem.hpp"
+#include "ramus/skeleton.hpp"
+#include "ramus/word.hpp"
+
+#include <optional>
+
+namespace ramus {
+
+struct InterpretOptions {
+    std::optional<double> width_scale; // overrides the grammar's `width scale:`
+    std::uint64_t max_nodes = 5'000'000; // --max-nodes: nodes in one skeleton
+    Limits limits;                     // max_branch_depth bounds the [ ] stack
+    Control control;
+};
+
+// Interprets `drawn` (the word after homomorphism). Throws LimitError when the node or bracket
+// limit is reached (before the memory is committed) and CancelledError when cancelled.
+//
+// Stated rules for degenerate input: a non-finite length counts as 0; a segment of |length|
+// <= 1e-9 moves nothing and adds no node (it merges into its start); a negative length moves
+// backwards and the node's frame is turned around (H -> -H, L -> -L). Non-finite angles, widths
+// and tropism values leave the state unchanged; widths below 0 become 0. An unmatched `]` is
+// ignored.
+Skeleton interpret(const Word& drawn, const SymbolTable& symbols, const TurtleSettings& settings,
+                   const InterpretOptions& options = {});
+
+} // namespace ramus

@@ -1,0 +1,331 @@
+#include "ramus/turtle.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <array>
+#include <cmath>
+#include <string>
+
+namespace ramus {
+
+namespace {
+
+enum class Action : std::uint8_t {
+    none,
+    draw,                 // F G
+    move,                 // f g
+    turn_left,            // +
+    turn_right,           // -
+    pitch_down,           // &
+    pitch_up,             // ^
+    roll_left,            // /
+    roll_right,           // '\'
+    turn_around,          // |
+    level,                // $ @v
+    push,                 // [
+    pop,                  // ]
+    set_width_or_thinner, // !
+    set_width_or_wider,   // #
+    tropism,              // @Ts
+    sphere,               // @O
+    instance,             // ~
+};
+
+std::vector<Action> action_table(const SymbolTable& symbols) {
+    static constexpr std::array<std::pair<const char*, Action>, 20> names{{
+        {"F", Action::draw},
+        {"G", Action::draw},
+        {"f", Action::move},
+        {"g", Action::move},
+        {"+", Action::turn_left},
+        {"-", Action::turn_right},
+        {"&", Action::pitch_down},
+        {"^", Action::pitch_up},
+        {"/", Action::roll_left},
+        {"\\", Action::roll_right},
+        {"|", Action::turn_around},
+        {"$", Action::level},
+        {"@v", Action::level},
+        {"[", Action::push},
+        {"]", Action::pop},
+        {"!", Action::set_width_or_thinner},
+        {"#", Action::set_width_or_wider},
+        {"@Ts", Action::tropism},
+        {"@O", Action::sphere},
+        {"~", Action::instance},
+    }};
+    std::vector<Action> table(symbols.size(), Action::none);
+    for (const auto& [name, action] : names)
+        if (auto id = symbols.find(name)) table[*id] = action;
+    return table;
+}
+
+// sin and cos of an angle in degrees, exact at multiples of 90 so that `+(90)` and `|` leave an
+// orthonormal frame with exact zeros.
+void sincos_degrees(double degrees, double& s, double& c) {
+    const double reduced = std::fmod(degrees, 360.0);
+    const double quarter = reduced / 90.0;
+    if (quarter == std::floor(quarter)) {
+        static constexpr double sines[4] = {0, 1, 0, -1};
+        const int k = (static_cast<int>(quarter) % 4 + 4) % 4;
+        s = sines[k];
+        c = sines[(k + 1) % 4];
+        return;
+    }
+    const double radians = reduced * (3.14159265358979323846 / 180.0);
+    s = std::sin(radians);
+    c = std::cos(radians);
+}
+
+struct Frame {
+    glm::dvec3 heading{0.0, 0.0, 1.0}, left{-1.0, 0.0, 0.0}, up{0.0, -1.0, 0.0};
+
+    // Right-handed rotation of the two axes `a`, `b` (with a x b along the rotation axis):
+    // a' = a cos + b sin, b' = b cos - a sin.
+    static void rotate_pair(glm::dvec3& a, glm::dvec3& b, double degrees) {
+        double s, c;
+        sincos_degrees(degrees, s, c);
+        const glm::dvec3 a0 = a;
+        a = a0 * c + b * s;
+        b = b * c - a0 * s;
+    }
+    // R(U, angle): H turns toward L (U x H = L).
+    void turn(double degrees) { rotate_pair(heading, left, degrees); }
+    // R(L, angle): H turns toward -U (L x H = -U), i.e. pitches down.
+    void pitch(double degrees) { rotate_pair(up, heading, degrees); }
+    // R(H, angle): L turns toward U (H x L = U).
+    void roll(double degrees) { rotate_pair(left, up, degrees); }
+
+    void orthonormalize() {
+        heading = glm::normalize(heading);
+        left = glm::normalize(left - glm::dot(left, heading) * heading);
+        up = glm::cross(heading, left);
+    }
+};
+
+struct State {
+    glm::dvec3 position{0.0};
+    Frame frame;
+    double width = 1.0;
+    double elasticity = 0.0;
+    // The node the next segment starts from; when negative, -1 - index into `pending_roots`:
+    // a piece whose root node is made only once a segment is drawn from it.
+    NodeId current = -1;
+    std::uint32_t depth = 0;
+};
+
+struct PendingRoot {
+    NodeId node = no_node;
+    glm::dvec3 position{0.0};
+    std::uint32_t depth = 0;
+};
+
+void check_node_limit(std::size_t nodes, std::uint64_t max_nodes) {
+    if (nodes >= max_nodes)
+        throw LimitError("nodes in the skeleton", max_nodes,
+                         "raise the limit with --max-nodes (Python: max_nodes=)");
+}
+
+double parameter_or(std::span<const double> params, double fallback) {
+    return params.empty() ? fallback : params[0];
+}
+
+} // namespace
+
+Skeleton interpret(const Word& drawn, const SymbolTable& symbols, const TurtleSettings& settings,
+                   const InterpretOptions& options) {
+    const std::vector<Action> actions = action_table(symbols);
+    const double width_scale = options.width_scale.value_or(settings.width_scale);
+    const double delta = settings.angle_increment;
+    const glm::dvec3 tropism_vector(settings.tropism[0], settings.tropism[1], settings.tropism[2]);
+
+    // Count the segments first: the node limit is checked before any memory is committed.
+    std::size_t segments = 0;
+    for (SymbolId s : drawn.symbols())
+        if (s < actions.size() && actions[s] == Action::draw) ++segments;
+    const std::uint64_t worst_case_nodes = 2 * static_cast<std::uint64_t>(segments) + 1;
+    if (segments > options.max_nodes)
+        throw LimitError("nodes in the skeleton", options.max_nodes,
+                         "the word draws " + std::to_string(segments) +
+                             " segments; raise the limit with --max-nodes (Python: max_nodes=)");
+    // Each drawn segment adds a node, each piece one root on top.
+
+    Skeleton skeleton;
+    const std::size_t reserve =
+        static_cast<std::size_t>(std::min<std::uint64_t>(worst_case_nodes, options.max_nodes + 1));
+    for (auto* v : {&skeleton.position, &skeleton.heading, &skeleton.left, &skeleton.up,
+                    &skeleton.contour_normal})
+        v->reserve(reserve);
+
+    std::vector<PendingRoot> pending_roots{PendingRoot{}};
+    std::vector<std::uint32_t> node_depth; // bracket depth at which each node was drawn
+    node_depth.reserve(reserve);
+    std::vector<State> stack;
+    State state;
+    state.width =
+        std::isfinite(settings.initial_width) ? std::max(settings.initial_width, 0.0) : 1.0;
+    state.elasticity =
+        std::isfinite(settings.tropism_elasticity) ? settings.tropism_elasticity : 0.0;
+
+    auto start_piece = [&] {
+        pending_roots.push_back(PendingRoot{no_node, state.position, state.depth});
+        state.current = -static_cast<NodeId>(pending_roots.size());
+    };
+    auto radius_of = [&](double width) { return std::max(width, 0.0) * 0.5 * width_scale; };
+
+    for (std::size_t i = 0; i < drawn.size(); ++i) {
+        if ((i & 4095) == 0 && options.control.cancelled()) throw CancelledError();
+        const SymbolId symbol = drawn.symbol(i);
+        const Action action = symbol < actions.size() ? actions[symbol] : Action::none;
+        if (action == Action::none) continue;
+        const auto params = drawn.params(i);
+        const double angle = parameter_or(params, delta);
+        const bool angle_ok = std::isfinite(angle);
+
+        switch (action) {
+        case Action::none:
+            break;
+        case Action::draw: {
+            double length = parameter_or(params, 1.0);
+            if (!std::isfinite(length)) length = 0.0;
+            if (std::abs(length) <= 1e-9) break;
+            // Tropism (ABOP 2.8): bend H toward T by elasticity * |H x T| about H x T.
+            if (state.elasticity != 0.0) {
+                const glm::dvec3 axis = glm::cross(state.frame.heading, tropism_vector);
+                const double torque = glm::length(axis);
+                if (torque > 1e-12 && std::isfinite(torque)) {
+                    const double degrees =
+                        state.elasticity * torque * (180.0 / 3.14159265358979323846);
+                    // Rotating about H x T turns H toward T: apply it to the whole frame.
+                    const glm::dvec3 k = axis / torque;
+                    double s, c;
+                    sincos_degrees(degrees, s, c);
+                    auto rotate = [&](const glm::dvec3& v) {
+                        return v * c + glm::cross(k, v) * s + k * glm::dot(k, v) * (1.0 - c);
+                    };
+                    state.frame.heading = rotate(state.frame.heading);
+                    state.frame.left = rotate(state.frame.left);
+                    state.frame.orthonormalize();
+                }
+            }
+            NodeId from = state.current;
+            if (from < 0) {
+                PendingRoot& root = pending_roots[static_cast<std::size_t>(-1 - from)];
+                if (root.node == no_node) {
+                    check_node_limit(skeleton.size(), options.max_nodes);
+                    root.node = skeleton.add_node(no_node, root.position, state.frame.heading,
+                                                  state.frame.left, state.frame.up,
+                                                  radius_of(state.width), 0);
+                    node_depth.push_back(root.depth);
+                }
+                from = root.node;
+            }
+            check_node_limit(skeleton.size(), options.max_nodes);
+            state.position += length * state.frame.heading;
+            // Branch order counts the brackets opened since the parent node was drawn.
+            const auto p = static_cast<std::size_t>(from);
+            const std::uint32_t order =
+                skeleton.branch_order[p] + (state.depth > node_depth[p] ? 1u : 0u);
+            const double sign = length < 0 ? -1.0 : 1.0;
+            state.current = skeleton.add_node(from, state.position, sign * state.frame.heading,
+                                              sign * state.frame.left, state.frame.up,
+                                              radius_of(state.width), order);
+            node_depth.push_back(state.depth);
+            break;
+        }
+        case Action::move: {
+            double length = parameter_or(params, 1.0);
+            if (!std::isfinite(length)) length = 0.0;
+            state.position += length * state.frame.heading;
+            start_piece();
+            break;
+        }
+        case Action::turn_left:
+            if (angle_ok) state.frame.turn(angle);
+            break;
+        case Action::turn_right:
+            if (angle_ok) state.frame.turn(-angle);
+            break;
+        case Action::pitch_down:
+            if (angle_ok) state.frame.pitch(angle);
+            break;
+        case Action::pitch_up:
+            if (angle_ok) state.frame.pitch(-angle);
+            break;
+        case Action::roll_left:
+            if (angle_ok) state.frame.roll(angle);
+            break;
+        case Action::roll_right:
+            if (angle_ok) state.frame.roll(-angle);
+            break;
+        case Action::turn_around:
+            state.frame.turn(180.0);
+            break;
+        case Action::level: {
+            // L = (V x H) / |V x H| with V = +Z; undefined (and left alone) when H is vertical.
+            const glm::dvec3 horizontal =
+                glm::cross(glm::dvec3(0.0, 0.0, 1.0), state.frame.heading);
+            const double length = glm::length(horizontal);
+            if (length > 1e-9) {
+                state.frame.left = horizontal / length;
+                state.frame.up = glm::cross(state.frame.heading, state.frame.left);
+            }
+            break;
+        }
+        case Action::push:
+            if (stack.size() >= options.limits.max_branch_depth)
+                throw LimitError("branch nesting depth", options.limits.max_branch_depth,
+                                 "raise the limit with --max-branch-depth (Python: "
+                                 "max_branch_depth=)");
+            stack.push_back(state);
+            ++state.depth;
+            break;
+        case Action::pop:
+            if (!stack.empty()) {
+                state = stack.back();
+                stack.pop_back();
+            }
+            break;
+        case Action::set_width_or_thinner:
+        case Action::set_width_or_wider: {
+            double width = state.width;
+            if (!params.empty())
+                width = params[0];
+            else if (action == Action::set_width_or_thinner)
+                width -= settings.width_increment;
+            else
+                width += settings.width_increment;
+            if (std::isfinite(width)) state.width = std::max(width, 0.0);
+            break;
+        }
+        case Action::tropism:
+            if (!params.empty() && std::isfinite(params[0])) state.elasticity = params[0];
+            break;
+        case Action::sphere:
+        case Action::instance: {
+            Instance instance;
+            if (action == Action::sphere) {
+                instance.kind = Instance::sphere_kind;
+                instance.size =
+                    params.empty() ? state.width * width_scale : params[0] * width_scale;
+            } else {
+                instance.kind = params.empty() || !std::isfinite(params[0]) || params[0] < 0
+                                    ? 0u
+                                    : static_cast<std::uint32_t>(std::min(params[0], 1e9));
+                instance.size = params.size() > 1 ? params[1] : 1.0;
+            }
+            if (!std::isfinite(instance.size)) instance.size = 0.0;
+            instance.position = state.position;
+            instance.heading = state.frame.heading;
+            instance.left = state.frame.left;
+            instance.up = state.frame.up;
+            skeleton.instances.push_back(instance);
+            break;
+        }
+        }
+    }
+    compute_contour_normals(skeleton);
+    return skeleton;
+}
+
+} // namespace ramus

@@ -1,0 +1,1 @@
+ramus_add_test(test_turtle test_turtle.cpp)

@@ -63,6 +63,22 @@ public:
     std::span<const std::uint32_t> offsets() const noexcept { return offsets_; }
     std::span<const double> parameter_pool() const noexcept { return params_; }
 
+    // Low-level building for the rewriter: appends a module whose `count` parameters the caller
+    // fills through the returned pointer (valid until the next push).
+    double* push_uninitialized(SymbolId symbol, std::size_t count) {
+        symbols_.push_back(symbol);
+        const std::size_t first = params_.size();
+        params_.resize(first + count);
+        offsets_.push_back(static_cast<std::uint32_t>(params_.size()));
+        return params_.data() + first;
+    }
+    std::size_t capacity() const noexcept { return symbols_.capacity(); }
+    void swap(Word& other) noexcept {
+        symbols_.swap(other.symbols_);
+        offsets_.swap(other.offsets_);
+        params_.swap(other.params_);
+    }
+
     bool operator==(const Word&) const = default;
 
 private:

@@ -1,0 +1,159 @@
+// Private representation of a parsed grammar: productions and compiled expressions.
+#pragma once
+
+#include "ramus/lsystem.hpp"
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace ramus::detail {
+
+inline constexpr SymbolId no_symbol = std::numeric_limits<SymbolId>::max();
+
+// Bytecode of an expression: a flat array of instructions over a stack of doubles.
+enum class Op : std::uint8_t {
+    constant,    // push constants[arg]
+    load,        // push slots[arg]
+    neg,         // a -> -a
+    logical_not, // a -> !a
+    add,         // a b -> a+b
+    sub,
+    mul,
+    div,
+    pow,
+    lt,
+    le,
+    gt,
+    ge,
+    eq,
+    ne,
+    to_bool,       // a -> (a != 0)
+    jump,          // pc = arg
+    jump_if_false, // pop a; if a == 0: pc = arg
+    and_jump,      // if top == 0: top = 0, pc = arg; else pop
+    or_jump,       // if top != 0: top = 1, pc = arg; else pop
+    call1,         // a -> f(a), f = Function(arg)
+    call2,         // a b -> f(a, b)
+};
+
+enum class Function : std::uint8_t {
+    sin,
+    cos,
+    tan,
+    asin,
+    acos,
+    atan,
+    sqrt,
+    exp,
+    log,
+    floor,
+    ceil,
+    trunc,
+    abs,
+    sign, // one argument
+    atan2,
+    min,
+    max, // two arguments
+    ran,
+    nran,
+    uniform, // random
+};
+
+struct Instruction {
+    Op op;
+    std::uint32_t arg;
+};
+
+// One compiled expression. Constant and single-parameter expressions skip the interpreter.
+struct Expression {
+    enum class Kind : std::uint8_t { constant, slot, code };
+    Kind kind = Kind::constant;
+    double value = 0.0;      // Kind::constant
+    std::uint32_t slot = 0;  // Kind::slot
+    std::uint32_t first = 0; // Kind::code: instructions [first, first + count)
+    std::uint32_t count = 0;
+    std::uint32_t stack = 0; // deepest stack the code needs
+    bool random = false;     // draws from the random stream
+};
+
+// A predecessor or context module: symbol and number of formal parameters, bound to slots
+// [first_slot, first_slot + arity).
+struct PatternModule {
+    SymbolId symbol = 0;
+    std::uint32_t arity = 0;
+    std::uint32_t first_slot = 0;
+};
+
+struct SuccessorModule {
+    SymbolId symbol = 0;
+    std::uint32_t first_param = 0; // index into Production::successor_params
+    std::uint32_t count = 0;
+};
+
+struct Production {
+    std::vector<PatternModule> left;   // in source order
+    std::vector<PatternModule> strict; // at least one module
+    std::vector<PatternModule> right;
+    bool right_has_brackets = false;
+    std::int32_t condition = -1;   // expression id, -1 when absent
+    std::int32_t probability = -1; // expression id, -1 when absent (weight 1)
+    std::vector<SuccessorModule> successor;
+    std::vector<std::uint32_t> successor_params; // expression ids
+    std::uint32_t slot_count = 0;
+    std::uint32_t successor_param_total = 0;
+    int line = 0;
+    bool context_free() const { return left.empty() && right.empty(); }
+};
+
+// One table of productions (the L-system proper, the homomorphism or the decomposition),
+// indexed by the symbol of the first strict-predecessor module.
+struct ProductionSet {
+    std::vector<Production> productions;
+    std::uint32_t max_depth = 1;            // `maximum depth:` (homomorphism/decomposition)
+    std::vector<std::uint32_t> index_first; // per symbol: first entry in index_list
+    std::vector<std::uint32_t> index_count; // per symbol: number of productions
+    std::vector<std::uint32_t> index_list;  // production ids, file order within a symbol
+    // Per symbol, the exact successor length when that is known without evaluating anything
+    // (one context-free, unconditional production of that arity, or none: 1), else -1.
+    std::vector<std::int32_t> certain_length;
+    std::vector<std::uint32_t> certain_arity;
+    std::uint32_t max_candidates = 0;
+    bool has_context = false;
+    bool empty() const { return productions.empty(); }
+};
+
+// The axiom as parsed: modules with constant expressions, evaluated when derivation starts.
+struct AxiomModule {
+    SymbolId symbol = 0;
+    std::vector<std::uint32_t> params; // expression ids
+};
+
+struct GrammarData {
+    std::string filename;
+    SymbolTable symbols;
+    TurtleSettings turtle;
+    Word axiom; // evaluated with the default random stream
+    std::vector<AxiomModule> axiom_source;
+    bool axiom_random = false;
+    std::uint32_t derivation_length = 0;
+    std::optional<std::uint64_t> seed;
+    bool stochastic = false;
+
+    std::vector<Instruction> code;
+    std::vector<double> constants;
+    std::vector<Expression> expressions;
+    std::uint32_t max_stack = 1;
+    std::uint32_t max_slots = 0;
+
+    ProductionSet main, homomorphism, decomposition;
+
+    std::vector<std::uint8_t> context_skip; // per symbol: ignored by context matching
+    SymbolId open = no_symbol, close = no_symbol, cut = no_symbol;
+};
+
+// Ramus' default seed when a grammar is stochastic but has no `seed:` (docs/grammar.md).
+inline constexpr std::uint64_t default_seed = 1;
+
+} // namespace ramus::detail

@@ -1,0 +1,1203 @@
+// Lexer and parser of the grammar language (GRAMMAR.md, docs/grammar.md): one pass over the
+// lines, every error collected with its line and column, recovery at the next line.
+#include "lsystem/expression.hpp"
+#include "lsystem/grammar_data.hpp"
+#include "ramus/lsystem.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <string>
+#include <utility>
+
+namespace ramus {
+namespace detail {
+namespace {
+
+// Thrown inside one statement; the parser records it and goes on with the next line.
+struct Failure {
+    std::size_t column; // 0-based byte offset in the line
+    std::string message;
+};
+
+struct Node {
+    enum class Kind : std::uint8_t { number, slot, unary, binary, ternary, logical, call };
+    Kind kind = Kind::number;
+    Op op = Op::add;
+    Function function = Function::sin;
+    double value = 0.0;
+    std::uint32_t slot = 0;
+    int a = -1, b = -1, c = -1;
+    bool random = false;
+};
+
+bool is_letter(char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
+}
+bool is_digit(char c) {
+    return c >= '0' && c <= '9';
+}
+bool is_ident_start(char c) {
+    return is_letter(c) || c == '_';
+}
+bool is_ident_char(char c) {
+    return is_ident_start(c) || is_digit(c);
+}
+bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
+
+std::string lower(std::string_view s) {
+    std::string out(s);
+    for (auto& c : out)
+        if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+    return out;
+}
+
+struct FunctionInfo {
+    const char* name;
+    Function function;
+    int arity;
+    bool random;
+};
+
+constexpr FunctionInfo function_table[] = {
+    {"sin", Function::sin, 1, false},     {"cos", Function::cos, 1, false},
+    {"tan", Function::tan, 1, false},     {"asin", Function::asin, 1, false},
+    {"acos", Function::acos, 1, false},   {"atan", Function::atan, 1, false},
+    {"atan2", Function::atan2, 2, false}, {"sqrt", Function::sqrt, 1, false},
+    {"exp", Function::exp, 1, false},     {"log", Function::log, 1, false},
+    {"floor", Function::floor, 1, false}, {"ceil", Function::ceil, 1, false},
+    {"trunc", Function::trunc, 1, false}, {"abs", Function::abs, 1, false},
+    {"sign", Function::sign, 1, false},   {"min", Function::min, 2, false},
+    {"max", Function::max, 2, false},     {"ran", Function::ran, 1, true},
+    {"nran", Function::nran, 2, true},    {"uniform", Function::uniform, 2, true},
+};
+
+double fold_binary(Op op, double a, double b) {
+    switch (op) {
+    case Op::add:
+        return a + b;
+    case Op::sub:
+        return a - b;
+    case Op::mul:
+        return a * b;
+    case Op::div:
+        return a / b;
+    case Op::pow:
+        return std::pow(a, b);
+    case Op::lt:
+        return a < b;
+    case Op::le:
+        return a <= b;
+    case Op::gt:
+        return a > b;
+    case Op::ge:
+        return a >= b;
+    case Op::eq:
+        return a == b;
+    case Op::ne:
+        return a != b;
+    default:
+        return 0.0;
+    }
+}
+
+enum class Section { main, homomorphism, decomposition, done };
+
+class Parser {
+public:
+    Parser(std::string_view text, std::string_view filename, std::vector<Diagnostic>* warnings,
+           const Limits& limits)
+        : warnings_(warnings), limits_(limits) {
+        g_.filename = std::string(filename);
+        split_lines(text);
+    }
+
+    GrammarData run() {
+        for (std::size_t i = 0; i < lines_.size(); ++i) {
+            line_index_ = i;
+            text_ = &lines_[i];
+            try {
+                statement();
+            } catch (const Failure& f) {
+                error(i, f.column, f.message);
+            }
+        }
+        finish();
+        if (!errors_.empty()) throw GrammarError(std::move(errors_));
+        return std::move(g_);
+    }
+
+private:
+    // ---- diagnostics -------------------------------------------------------------------------
+    Diagnostic make(std::size_t line, std::size_t column, std::string message,
+                    Diagnostic::Severity severity) const {
+        Diagnostic d;
+        d.file = g_.filename;
+        d.line = static_cast<int>(line + 1);
+        d.column = static_cast<int>(column + 1);
+        d.message = std::move(message);
+        d.severity = severity;
+        if (line < source_lines_.size()) d.source_line = source_lines_[line];
+        return d;
+    }
+    void error(std::size_t line, std::size_t column, std::string message) {
+        errors_.push_back(make(line, column, std::move(message), Diagnostic::Severity::error));
+    }
+    void warning(std::size_t column, std::string message) {
+        if (warnings_)
+            warnings_->push_back(
+                make(line_index_, column, std::move(message), Diagnostic::Severity::warning));
+    }
+    [[noreturn]] static void fail(std::size_t column, std::string message) {
+        throw Failure{column, std::move(message)};
+    }
+
+    // Splits the text into lines and blanks out comments (keeping every column in place).
+    void split_lines(std::string_view text) {
+        std::string current_source, current;
+        bool in_block = false;
+        std::size_t block_line = 0, block_column = 0;
+        for (std::size_t i = 0; i < text.size(); ++i) {
+            const char c = text[i];
+            if (c == '\n') {
+                source_lines_.push_back(std::move(current_source));
+                lines_.push_back(std::move(current));
+                current_source.clear();
+                current.clear();
+                continue;
+            }
+            current_source += c;
+            if (in_block) {
+                if (c == '*' && i + 1 < text.size() && text[i + 1] == '/') {
+                    in_block = false;
+                    current += "  ";
+                    current_source += '/';
+                    ++i;
+                } else {
+                    current += ' ';
+                }
+                continue;
+            }
+            if (c == '/' && i + 1 < text.size() && text[i + 1] == '*') {
+                in_block = true;
+                block_line = lines_.size();
+                block_column = current.size();
+                current += "  ";
+                current_source += '*';
+                ++i;
+                continue;
+            }
+            if (c == '/' && i + 1 < text.size() && text[i + 1] == '/') {
+                // to the end of the line
+                while (i + 1 < text.size() && text[i + 1] != '\n')
+                    current_source += text[++i];
+                continue;
+            }
+            current += c;
+        }
+        source_lines_.push_back(std::move(current_source));
+        lines_.push_back(std::move(current));
+        if (in_block) error(block_line, block_column, "unterminated comment ('/*' without '*/')");
+    }
+
+    // ---- character cursor over the current line ---------------------------------------------
+    const std::string& text() const { return *text_; }
+    char at(std::size_t i) const { return i < end_ ? text()[i] : '\0'; }
+    void skip_spaces() {
+        while (pos_ < end_ && is_space(text()[pos_]))
+            ++pos_;
+    }
+    bool at_end() {
+        skip_spaces();
+        return pos_ >= end_;
+    }
+    void set_range(std::size_t begin, std::size_t end) {
+        pos_ = begin;
+        end_ = end;
+    }
+    std::string describe(std::size_t i) const {
+        if (i >= end_) return "end of line";
+        return std::string("'") + text()[i] + "'";
+    }
+
+    // ---- expressions -------------------------------------------------------------------------
+    struct DepthGuard {
+        Parser& p;
+        DepthGuard(Parser& parser, std::size_t column) : p(parser) {
+            if (++p.depth_ > p.limits_.max_expression_depth)
+                fail(column, "expression nested deeper than " +
+                                 std::to_string(p.limits_.max_expression_depth) +
+                                 " levels (raise the limit with --max-expression-depth)");
+        }
+        ~DepthGuard() { --p.depth_; }
+    };
+
+    int add_node(Node n) {
+        nodes_.push_back(n);
+        return static_cast<int>(nodes_.size() - 1);
+    }
+    int number_node(double v) {
+        Node n;
+        n.kind = Node::Kind::number;
+        n.value = v;
+        return add_node(n);
+    }
+    bool is_number(int n) const {
+        return nodes_[static_cast<std::size_t>(n)].kind == Node::Kind::number;
+    }
+    double number_of(int n) const { return nodes_[static_cast<std::size_t>(n)].value; }
+    bool random_of(int n) const { return nodes_[static_cast<std::size_t>(n)].random; }
+
+    int binary(Op op, int a, int b) {
+        if (is_number(a) && is_number(b))
+            return number_node(fold_binary(op, number_of(a), number_of(b)));
+        Node n;
+        n.kind = Node::Kind::binary;
+        n.op = op;
+        n.a = a;
+        n.b = b;
+        n.random = random_of(a) || random_of(b);
+        return add_node(n);
+    }
+
+    // Reads a two- or one-character operator at the cursor without consuming it.
+    std::string_view peek_operator() {
+        skip_spaces();
+        if (pos_ >= end_) return {};
+        const std::string_view rest(text().data() + pos_, end_ - pos_);
+        for (std::string_view op : {"&&", "||", "==", "!=", "<=", ">="})
+            if (rest.substr(0, 2) == op) return rest.substr(0, 2);
+        return rest.substr(0, 1);
+    }
+
+    int parse_expression() {
+        skip_spaces();
+        DepthGuard guard(*this, pos_);
+        const int condition = parse_or();
+        if (peek_operator() == "?") {
+            const std::size_t column = pos_;
+            ++pos_;
+            const int yes = parse_expression();
+            if (peek_operator() != ":") fail(pos_, "expected ':' of '?:' before " + describe(pos_));
+            ++pos_;
+            const int no = parse_expression();
+            (void)column;
+            if (is_number(condition)) return number_of(condition) != 0.0 ? yes : no;
+            Node n;
+            n.kind = Node::Kind::ternary;
+            n.a = condition;
+            n.b = yes;
+            n.c = no;
+            n.random = random_of(condition) || random_of(yes) || random_of(no);
+            return add_node(n);
+        }
+        return condition;
+    }
+
+    int logical(Op op, int a, int b) {
+        if (is_number(a) && is_number(b)) {
+            const bool x = number_of(a) != 0.0, y = number_of(b) != 0.0;
+            return number_node(op == Op::and_jump ? (x && y) : (x || y));
+        }
+        Node n;
+        n.kind = Node::Kind::logical;
+        n.op = op;
+        n.a = a;
+        n.b = b;
+        n.random = random_of(a) || random_of(b);
+        return add_node(n);
+    }
+
+    int parse_or() {
+        int left = parse_and();
+        while (peek_operator() == "||") {
+            pos_ += 2;
+            left = logical(Op::or_jump, left, parse_and());
+        }
+        return left;
+    }
+    int parse_and() {
+        int left = parse_equality();
+        while (peek_operator() == "&&") {
+            pos_ += 2;
+            left = logical(Op::and_jump, left, parse_equality());
+        }
+        return left;
+    }
+    int parse_equality() {
+        int left = parse_relational();
+        for (;;) {
+            const auto op = peek_operator();
+            if (op == "==" || op == "!=") {
+                pos_ += 2;
+                left = binary(op == "==" ? Op::eq : Op::ne, left, parse_relational());
+            } else if (op == "=") {
+                fail(pos_, "'=' is not an operator (compare with '==')");
+            } else {
+                return left;
+            }
+        }
+    }
+    int parse_relational() {
+        int left = parse_additive();
+        for (;;) {
+            const auto op = peek_operator();
+            Op code;
+            if (op == "<")
+                code = Op::lt;
+            else if (op == "<=")
+                code = Op::le;
+            else if (op == ">")
+                code = Op::gt;
+            else if (op == ">=")
+                code = Op::ge;
+            else
+                return left;
+            pos_ += op.size();
+            left = binary(code, left, parse_additive());
+        }
+    }
+    int parse_additive() {
+        int left = parse_multiplicative();
+        for (;;) {
+            const auto op = peek_operator();
+            if (op != "+" && op != "-") return left;
+            ++pos_;
+            left = binary(op == "+" ? Op::add : Op::sub, left, parse_multiplicative());
+        }
+    }
+    int parse_multiplicative() {
+        int left = parse_unary();
+        for (;;) {
+            const auto op = peek_operator();
+            if (op == "%")
+                fail(pos_, "'%' is not an operator in expressions (it is the cut module); use "
+                           "x - y * floor(x / y) for a remainder");
+            if (op != "*" && op != "/") return left;
+            ++pos_;
+            left = binary(op == "*" ? Op::mul : Op::div, left, parse_unary());
+        }
+    }
+    int parse_unary() {
+        skip_spaces();
+        DepthGuard guard(*this, pos_);
+        const char c = at(pos_);
+        if (c == '-' || c == '+' || (c == '!' && at(pos_ + 1) != '=')) {
+            ++pos_;
+            const int operand = parse_unary();
+            if (c == '+') return operand;
+            if (is_number(operand))
+                return number_node(c == '-' ? -number_of(operand) : (number_of(operand) == 0.0));
+            Node n;
+            n.kind = Node::Kind::unary;
+            n.op = c == '-' ? Op::neg : Op::logical_not;
+            n.a = operand;
+            n.random = random_of(operand);
+            return add_node(n);
+        }
+        return parse_power();
+    }
+    int parse_power() {
+        const int base = parse_primary();
+        if (peek_operator() == "^") {
+            ++pos_;
+            const int exponent = parse_unary(); // right-associative: 2^3^2 = 2^9
+            return binary(Op::pow, base, exponent);
+        }
+        return base;
+    }
+    int parse_primary() {
+        skip_spaces();
+        const std::size_t start = pos_;
+        const char c = at(pos_);
+        if (c == '(') {
+            ++pos_;
+            const int inner = parse_expression();
+            if (peek_operator() != ")") fail(pos_, "expected ')' before " + describe(pos_));
+            ++pos_;
+            return inner;
+        }
+        if (is_digit(c) || (c == '.' && is_digit(at(pos_ + 1)))) return parse_number();
+        if (is_ident_start(c)) {
+            while (pos_ < end_ && is_ident_char(text()[pos_]))
+                ++pos_;
+            const std::string name = text().substr(start, pos_ - start);
+            skip_spaces();
+            if (at(pos_) == '(') return parse_call(name, start);
+            for (const auto& [slot_name, slot] : slot_names_)
+                if (slot_name == name) {
+                    Node n;
+                    n.kind = Node::Kind::slot;
+                    n.slot = slot;
+                    return add_node(n);
+                }
+            if (auto it = defines_.find(name); it != defines_.end()) return number_node(it->second);
+            for (const auto& f : function_table)
+                if (name == f.name)
+                    fail(start, "function '" + name + "' needs its arguments in parentheses");
+            fail(start, "unknown identifier '" + name + "'" +
+                            (allow_slots_ ? " (not a parameter of the predecessor or a #define)"
+                                          : " (not a #define)"));
+        }
+        if (pos_ >= end_) fail(pos_, "expected an expression before end of line");
+        if (c == '%') fail(pos_, "'%' is not an operator in expressions (it is the cut module)");
+        fail(pos_, "expected an expression, found " + describe(pos_));
+    }
+    int parse_number() {
+        const std::size_t start = pos_;
+        while (is_digit(at(pos_)))
+            ++pos_;
+        if (at(pos_) == '.') {
+            ++pos_;
+            while (is_digit(at(pos_)))
+                ++pos_;
+        }
+        if (at(pos_) == 'e' || at(pos_) == 'E') {
+            std::size_t p = pos_ + 1;
+            if (at(p) == '+' || at(p) == '-') ++p;
+            if (is_digit(at(p))) {
+                pos_ = p;
+                while (is_digit(at(pos_)))
+                    ++pos_;
+            }
+        }
+        double value = 0.0;
+        const char* first = text().data() + start;
+        const auto result = std::from_chars(first, text().data() + pos_, value);
+        if (result.ec != std::errc() || result.ptr != text().data() + pos_)
+            fail(start, "number out of range");
+        if (is_ident_start(at(pos_)))
+            fail(pos_, "unexpected '" + std::string(1, at(pos_)) + "' after a number");
+        return number_node(value);
+    }
+    int parse_call(const std::string& name, std::size_t start) {
+        const FunctionInfo* info = nullptr;
+        for (const auto& f : function_table)
+            if (name == f.name) info = &f;
+        if (!info) fail(start, "unknown function '" + name + "'");
+        ++pos_; // '('
+        std::vector<int> args;
+        if (peek_operator() != ")") {
+            for (;;) {
+                args.push_back(parse_expression());
+                const auto op = peek_operator();
+                if (op == ",") {
+                    ++pos_;
+                    continue;
+                }
+                if (op == ")") break;
+                fail(pos_, "expected ',' or ')' in the arguments of '" + name + "', found " +
+                               describe(pos_));
+            }
+        }
+        ++pos_; // ')'
+        if (static_cast<int>(args.size()) != info->arity)
+            fail(start, "function '" + name + "' takes " + std::to_string(info->arity) +
+                            (info->arity == 1 ? " argument" : " arguments") + ", got " +
+                            std::to_string(args.size()));
+        if (info->random && !allow_random_)
+            fail(start, "random function '" + name +
+                            "' is not allowed here (the value must be "
+                            "a constant)");
+        const int a = args[0];
+        const int b = info->arity > 1 ? args[1] : -1;
+        if (!info->random && is_number(a) && (b < 0 || is_number(b)))
+            return number_node(
+                apply_function(info->function, number_of(a), b < 0 ? 0.0 : number_of(b), nullptr));
+        Node n;
+        n.kind = Node::Kind::call;
+        n.function = info->function;
+        n.a = a;
+        n.b = b;
+        n.random = info->random || random_of(a) || (b >= 0 && random_of(b));
+        return add_node(n);
+    }
+
+    // Emits bytecode for node `n` (relative jump targets), tracking the stack depth.
+    void emit(int index, std::vector<Instruction>& code, std::uint32_t& depth,
+              std::uint32_t& deepest) {
+        const Node n = nodes_[static_cast<std::size_t>(index)];
+        auto push = [&] { deepest = std::max(deepest, ++depth); };
+        auto here = [&] { return static_cast<std::uint32_t>(code.size()); };
+        switch (n.kind) {
+        case Node::Kind::number:
+            code.push_back({Op::constant, static_cast<std::uint32_t>(g_.constants.size())});
+            g_.constants.push_back(n.value);
+            push();
+            break;
+        case Node::Kind::slot:
+            code.push_back({Op::load, n.slot});
+            push();
+            break;
+        case Node::Kind::unary:
+            emit(n.a, code, depth, deepest);
+            code.push_back({n.op, 0});
+            break;
+        case Node::Kind::binary:
+            emit(n.a, code, depth, deepest);
+            emit(n.b, code, depth, deepest);
+            code.push_back({n.op, 0});
+            --depth;
+            break;
+        case Node::Kind::logical: {
+            emit(n.a, code, depth, deepest);
+            const auto jump = here();
+            code.push_back({n.op, 0});
+            --depth;
+            emit(n.b, code, depth, deepest);
+            code.push_back({Op::to_bool, 0});
+            code[jump].arg = here();
+            break;
+        }
+        case Node::Kind::ternary: {
+            emit(n.a, code, depth, deepest);
+            const auto to_else = here();
+            code.push_back({Op::jump_if_false, 0});
+            --depth;
+            emit(n.b, code, depth, deepest);
+            const auto to_end = here();
+            code.push_back({Op::jump, 0});
+            --depth;
+            code[to_else].arg = here();
+            emit(n.c, code, depth, deepest);
+            code[to_end].arg = here();
+            break;
+        }
+        case Node::Kind::call:
+            emit(n.a, code, depth, deepest);
+            if (n.b >= 0) {
+                emit(n.b, code, depth, deepest);
+                --depth;
+                code.push_back({Op::call2, static_cast<std::uint32_t>(n.function)});
+            } else {
+                code.push_back({Op::call1, static_cast<std::uint32_t>(n.function)});
+            }
+            break;
+        }
+    }
+
+    std::uint32_t compile(int root) {
+        const Node& n = nodes_[static_cast<std::size_t>(root)];
+        Expression e;
+        e.random = n.random;
+        if (n.kind == Node::Kind::number) {
+            e.kind = Expression::Kind::constant;
+            e.value = n.value;
+        } else if (n.kind == Node::Kind::slot) {
+            e.kind = Expression::Kind::slot;
+            e.slot = n.slot;
+        } else {
+            std::vector<Instruction> code;
+            std::uint32_t depth = 0, deepest = 0;
+            emit(root, code, depth, deepest);
+            e.kind = Expression::Kind::code;
+            e.first = static_cast<std::uint32_t>(g_.code.size());
+            e.count = static_cast<std::uint32_t>(code.size());
+            e.stack = deepest;
+            g_.max_stack = std::max(g_.max_stack, deepest);
+            g_.code.insert(g_.code.end(), code.begin(), code.end());
+        }
+        g_.expressions.push_back(e);
+        nodes_.clear();
+        return static_cast<std::uint32_t>(g_.expressions.size() - 1);
+    }
+
+    // A whole segment [pos_, end_) as one expression.
+    int parse_segment_expression(const char* what) {
+        const int root = parse_expression();
+        if (!at_end()) fail(pos_, std::string("unexpected ") + describe(pos_) + " in " + what);
+        return root;
+    }
+
+    // A constant expression filling the rest of the statement.
+    double constant_value(const char* what) {
+        allow_random_ = false;
+        allow_slots_ = false;
+        slot_names_.clear();
+        const std::size_t start = (skip_spaces(), pos_);
+        if (pos_ >= end_) fail(pos_, std::string("expected a value for ") + what);
+        const int root = parse_segment_expression(what);
+        allow_random_ = true;
+        if (!is_number(root)) fail(start, std::string(what) + " must be a constant");
+        const double v = number_of(root);
+        nodes_.clear();
+        return v;
+    }
+    std::uint64_t integer_value(const char* what, std::uint64_t max) {
+        const std::size_t start = (skip_spaces(), pos_);
+        const double v = constant_value(what);
+        if (!(v >= 0.0) || v != std::floor(v) || v > static_cast<double>(max))
+            fail(start, std::string(what) + " must be a whole number from 0 to " +
+                            std::to_string(max) + ", got " + format_number(v));
+        return static_cast<std::uint64_t>(v);
+    }
+
+    // ---- modules -----------------------------------------------------------------------------
+    // Reads a module name at the cursor: one character or an @-name.
+    SymbolId module_name() {
+        const std::size_t start = pos_;
+        const char c = text()[pos_];
+        if (c == '(' || c == ')' || c == ',')
+            fail(pos_, std::string("unexpected '") + c + "' (expected a module)");
+        const auto byte = static_cast<unsigned char>(c);
+        if (byte < 0x21 || byte == 0x7f) fail(pos_, "invalid character in a module string");
+        ++pos_;
+        if (c == '@') {
+            if (!is_letter(at(pos_)))
+                fail(start, "'@' must be followed by a letter (@v, @O, @Ts...)");
+            const char first = text()[pos_++];
+            if (first >= 'A' && first <= 'Z' && at(pos_) >= 'a' && at(pos_) <= 'z') ++pos_;
+        }
+        return g_.symbols.intern(std::string_view(text()).substr(start, pos_ - start));
+    }
+
+    // Formal parameters of a predecessor/context module: identifiers.
+    std::vector<PatternModule> pattern(std::size_t begin, std::size_t end, std::uint32_t& slot,
+                                       bool& has_brackets) {
+        set_range(begin, end);
+        std::vector<PatternModule> out;
+        while (!at_end()) {
+            PatternModule m;
+            m.symbol = module_name();
+            const auto name = g_.symbols.name(m.symbol);
+            if (name == "[" || name == "]") has_brackets = true;
+            m.first_slot = slot;
+            skip_spaces();
+            if (at(pos_) == '(') {
+                ++pos_;
+                for (;;) {
+                    skip_spaces();
+                    const std::size_t p = pos_;
+                    if (!is_ident_start(at(pos_)))
+                        fail(pos_, "expected a parameter name, found " + describe(pos_) +
+                                       " (predecessor parameters are names, not expressions)");
+                    while (is_ident_char(at(pos_)))
+                        ++pos_;
+                    std::string param = text().substr(p, pos_ - p);
+                    for (const auto& [existing, s] : slot_names_)
+                        if (existing == param)
+                            fail(p,
+                                 "parameter '" + param + "' is declared twice in this production");
+                    for (const auto& f : function_table)
+                        if (param == f.name)
+                            fail(p, "'" + param + "' is a function and cannot name a parameter");
+                    slot_names_.emplace_back(std::move(param), slot++);
+                    ++m.arity;
+                    skip_spaces();
+                    if (at(pos_) == ',') {
+                        ++pos_;
+                        continue;
+                    }
+                    if (at(pos_) == ')') {
+                        ++pos_;
+                        break;
+                    }
+                    fail(pos_, "expected ',' or ')' in a parameter list, found " + describe(pos_));
+                }
+            }
+            out.push_back(m);
+        }
+        return out;
+    }
+
+    // Successor or axiom modules with expression parameters.
+    template <class Sink> void module_string(std::size_t begin, std::size_t end, Sink&& sink) {
+        set_range(begin, end);
+        std::vector<std::uint32_t> params;
+        while (!at_end()) {
+            const SymbolId symbol = module_name();
+            params.clear();
+            skip_spaces();
+            if (at(pos_) == '(') {
+                ++pos_;
+                if (peek_operator() == ")") fail(pos_, "empty parameter list");
+                for (;;) {
+                    const int root = parse_expression();
+                    params.push_back(compile(root));
+                    const auto op = peek_operator();
+                    if (op == ",") {
+                        ++pos_;
+                        continue;
+                    }
+                    if (op == ")") {
+                        ++pos_;
+                        break;
+                    }
+                    fail(pos_, "expected ',' or ')' after a parameter, found " + describe(pos_));
+                }
+            }
+            sink(symbol, params);
+        }
+    }
+
+    // ---- statements --------------------------------------------------------------------------
+    // Finds `what` at parenthesis depth 0 in [begin, end); npos when absent.
+    std::size_t find_top(std::size_t begin, std::size_t end, char what) const {
+        int depth = 0;
+        for (std::size_t i = begin; i < end; ++i) {
+            const char c = text()[i];
+            if (c == '(')
+                ++depth;
+            else if (c == ')')
+                --depth;
+            else if (c == what && depth == 0)
+                return i;
+        }
+        return std::string::npos;
+    }
+    // The production arrow (`-->` or `->`): position and length.
+    std::pair<std::size_t, std::size_t> find_arrow() const {
+        int depth = 0;
+        const std::string& t = text();
+        for (std::size_t i = 0; i + 1 < t.size(); ++i) {
+            const char c = t[i];
+            if (c == '(')
+                ++depth;
+            else if (c == ')')
+                --depth;
+            else if (depth == 0 && c == '-' && t[i + 1] == '>') {
+                if (i > 0 && t[i - 1] == '-') return {i - 1, 3};
+                return {i, 2};
+            }
+        }
+        return {std::string::npos, 0};
+    }
+
+    void statement() {
+        const std::string& t = text();
+        set_range(0, t.size());
+        skip_spaces();
+        if (pos_ >= end_) return;
+        const std::size_t start = pos_;
+        if (t[start] == '#') return directive(start);
+
+        std::size_t word_end = start;
+        while (word_end < t.size() && is_letter(t[word_end]))
+            ++word_end;
+        const std::string first = lower(std::string_view(t).substr(start, word_end - start));
+        if (first == "endlsystem") {
+            pos_ = word_end;
+            if (!at_end()) fail(pos_, "unexpected text after endlsystem");
+            section_ = Section::done;
+            return;
+        }
+        if (first == "homomorphism" || first == "decomposition") {
+            pos_ = word_end;
+            skip_spaces();
+            if (pos_ < end_ && t[pos_] != ':') fail(pos_, "unexpected text after " + first);
+            if (section_ == Section::done) fail(start, first + " after endlsystem");
+            section_ = first == "homomorphism" ? Section::homomorphism : Section::decomposition;
+            auto& set = section_ == Section::homomorphism ? g_.homomorphism : g_.decomposition;
+            if (!set.empty())
+                warning(start, "a second '" + first +
+                                   "' section (its productions are added to the first)");
+            return;
+        }
+
+        // `key words: value`
+        const std::size_t colon = t.find(':', start);
+        std::string key;
+        bool key_is_words = false;
+        if (colon != std::string::npos) {
+            key_is_words = true;
+            bool space = false;
+            for (std::size_t i = start; i < colon; ++i) {
+                const char c = t[i];
+                if (is_letter(c)) {
+                    if (space && !key.empty()) key += ' ';
+                    space = false;
+                    key += static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+                } else if (is_space(c)) {
+                    space = true;
+                } else {
+                    key_is_words = false;
+                    break;
+                }
+            }
+        }
+        if (key_is_words && keyword(key, colon + 1, start)) return;
+
+        const auto [arrow, arrow_length] = find_arrow();
+        if (arrow != std::string::npos) return production(start, arrow, arrow_length);
+
+        if (key_is_words && key.size() >= 2 && key.find(' ') != std::string::npos) {
+            warning(start, "unknown view command '" + key + ":' ignored");
+            return;
+        }
+        if (key_is_words && key.size() >= 2) {
+            warning(start, "unknown statement '" + key + ":' ignored");
+            return;
+        }
+        fail(start, "expected a production 'predecessor --> successor' or a statement such as "
+                    "'axiom:'");
+    }
+
+    void directive(std::size_t start) {
+        const std::string& t = text();
+        std::size_t p = start + 1;
+        while (p < t.size() && is_letter(t[p]))
+            ++p;
+        const std::string name = t.substr(start + 1, p - start - 1);
+        if (name != "define")
+            fail(start, "unsupported preprocessor directive '#" + name + "' (only #define)");
+        set_range(p, t.size());
+        skip_spaces();
+        const std::size_t name_start = pos_;
+        if (!is_ident_start(at(pos_))) fail(pos_, "expected a name after #define");
+        while (is_ident_char(at(pos_)))
+            ++pos_;
+        const std::string constant = t.substr(name_start, pos_ - name_start);
+        for (const auto& f : function_table)
+            if (constant == f.name) fail(name_start, "'" + constant + "' is a function name");
+        const double value = constant_value("#define");
+        if (defines_.count(constant)) warning(name_start, "'" + constant + "' redefined");
+        defines_[constant] = value;
+    }
+
+    // Statements of the form `key: value`; false when `key` is not one of them.
+    bool keyword(const std::string& key, std::size_t value_start, std::size_t start) {
+        set_range(value_start, text().size());
+        auto view_value = [&](double& field, const char* what) { field = constant_value(what); };
+        if (key == "lsystem") {
+            skip_spaces(); // the number or name of the L-system is not used
+            return true;
+        }
+        if (key == "seed") {
+            if (g_.seed) fail(start, "a second 'seed:' statement");
+            g_.seed = integer_value("seed", UINT64_MAX >> 11);
+            return true;
+        }
+        if (key == "derivation length") {
+            g_.derivation_length =
+                static_cast<std::uint32_t>(integer_value("derivation length", UINT32_MAX));
+            return true;
+        }
+        if (key == "maximum depth") {
+            const auto depth = integer_value("maximum depth", UINT32_MAX);
+            if (section_ == Section::homomorphism)
+                g_.homomorphism.max_depth = static_cast<std::uint32_t>(depth);
+            else if (section_ == Section::decomposition)
+                g_.decomposition.max_depth = static_cast<std::uint32_t>(depth);
+            else
+                warning(
+                    start,
+                    "'maximum depth:' outside a homomorphism or decomposition section is ignored");
+            return true;
+        }
+        if (key == "axiom") {
+            if (have_axiom_) fail(start, "a second 'axiom:' statement");
+            have_axiom_ = true;
+            allow_slots_ = false;
+            slot_names_.clear();
+            module_string(value_start, text().size(),
+                          [&](SymbolId symbol, const std::vector<std::uint32_t>& params) {
+                              AxiomModule m;
+                              m.symbol = symbol;
+                              m.params = params;
+                              for (auto e : params)
+                                  if (g_.expressions[e].random) g_.axiom_random = true;
+                              g_.axiom_source.push_back(std::move(m));
+                          });
+            return true;
+        }
+        if (key == "ignore" || key == "consider") {
+            const bool ignore = key == "ignore";
+            if ((ignore && have_consider_) || (!ignore && have_ignore_))
+                fail(start, "'ignore:' and 'consider:' cannot both be given");
+            (ignore ? have_ignore_ : have_consider_) = true;
+            while (!at_end()) {
+                const std::size_t p = pos_;
+                const SymbolId s = module_name();
+                const auto name = g_.symbols.name(s);
+                if (name == "[" || name == "]") {
+                    warning(p, std::string("'") + std::string(name) + "' cannot be " +
+                                   (ignore ? "ignored" : "considered") +
+                                   ": brackets always delimit branches");
+                    continue;
+                }
+                skip_spaces();
+                if (at(pos_) == '(')
+                    fail(pos_, "'" + key + ":' lists module names without parameters");
+                context_list_.push_back(s);
+            }
+            return true;
+        }
+        if (key == "angle increment")
+            return view_value(g_.turtle.angle_increment, "angle increment"), true;
+        if (key == "angle factor") {
+            const std::size_t p = (skip_spaces(), pos_);
+            const double factor = constant_value("angle factor");
+            if (!(factor != 0.0) || !std::isfinite(factor)) fail(p, "angle factor must not be 0");
+            g_.turtle.angle_increment = 360.0 / factor;
+            return true;
+        }
+        if (key == "initial line width")
+            return view_value(g_.turtle.initial_width, "initial line width"), true;
+        if (key == "line width increment")
+            return view_value(g_.turtle.width_increment, "line width increment"), true;
+        if (key == "width scale") return view_value(g_.turtle.width_scale, "width scale"), true;
+        if (key == "tropism") {
+            tropism(value_start);
+            return true;
+        }
+        return false;
+    }
+
+    // `tropism: T: x y z E: e` (either part optional, commas allowed between the numbers).
+    void tropism(std::size_t begin) {
+        const std::string& t = text();
+        std::size_t p = begin;
+        auto skip = [&] {
+            while (p < t.size() && (is_space(t[p]) || t[p] == ','))
+                ++p;
+        };
+        auto number = [&]() {
+            skip();
+            double v = 0.0;
+            const char* first = t.data() + p;
+            if (p < t.size() && t[p] == '+') ++first;
+            const auto r = std::from_chars(first, t.data() + t.size(), v);
+            if (r.ec != std::errc()) fail(p, "expected a number in 'tropism:'");
+            p = static_cast<std::size_t>(r.ptr - t.data());
+            return v;
+        };
+        bool any = false;
+        for (;;) {
+            skip();
+            if (p >= t.size()) break;
+            const char c = t[p];
+            if ((c == 'T' || c == 't') && p + 1 < t.size() && t[p + 1] == ':') {
+                p += 2;
+                for (double& v : g_.turtle.tropism)
+                    v = number();
+                any = true;
+            } else if ((c == 'E' || c == 'e') && p + 1 < t.size() && t[p + 1] == ':') {
+                p += 2;
+                g_.turtle.tropism_elasticity = number();
+                any = true;
+            } else {
+                fail(p, "expected 'T: x y z' or 'E: e' in 'tropism:'");
+            }
+        }
+        if (!any) fail(begin, "expected 'T: x y z E: e' after 'tropism:'");
+    }
+
+    void production(std::size_t start, std::size_t arrow, std::size_t arrow_length) {
+        if (section_ == Section::done) fail(start, "production after endlsystem");
+        ProductionSet& set = section_ == Section::main           ? g_.main
+                             : section_ == Section::homomorphism ? g_.homomorphism
+                                                                 : g_.decomposition;
+        const std::string& t = text();
+        Production p;
+        p.line = static_cast<int>(line_index_ + 1);
+        slot_names_.clear();
+        allow_slots_ = true;
+        allow_random_ = true;
+
+        // Head: [lc <] pred [> rc] [: condition]
+        const std::size_t head_end = arrow;
+        const std::size_t colon = find_top(start, head_end, ':');
+        const std::size_t pattern_end = colon == std::string::npos ? head_end : colon;
+        const std::size_t lt = find_top(start, pattern_end, '<');
+        const std::size_t strict_begin = lt == std::string::npos ? start : lt + 1;
+        const std::size_t gt = find_top(strict_begin, pattern_end, '>');
+        const std::size_t strict_end = gt == std::string::npos ? pattern_end : gt;
+        std::uint32_t slot = 0;
+        bool brackets = false;
+        if (lt != std::string::npos) {
+            p.left = pattern(start, lt, slot, brackets);
+            if (brackets) fail(start, "brackets are not supported in a left context");
+            if (p.left.empty()) fail(lt, "empty left context before '<'");
+        }
+        p.strict = pattern(strict_begin, strict_end, slot, brackets);
+        if (p.strict.empty()) {
+            set_range(strict_begin, strict_end);
+            skip_spaces();
+            fail(pos_, "the production has no predecessor");
+        }
+        if (gt != std::string::npos) {
+            bool right_brackets = false;
+            p.right = pattern(gt + 1, pattern_end, slot, right_brackets);
+            p.right_has_brackets = right_brackets;
+            if (p.right.empty()) fail(gt, "empty right context after '>'");
+        }
+        p.slot_count = slot;
+        if (colon != std::string::npos) {
+            set_range(colon + 1, head_end);
+            skip_spaces();
+            if (at(pos_) == '*' && (set_range(pos_ + 1, head_end), at_end())) {
+                // `*`: no condition
+            } else {
+                set_range(colon + 1, head_end);
+                if (at_end()) fail(pos_, "empty condition (write '*' for none)");
+                p.condition =
+                    static_cast<std::int32_t>(compile(parse_segment_expression("the condition")));
+            }
+        }
+
+        // Tail: successor [: probability]
+        const std::size_t tail = arrow + arrow_length;
+        const std::size_t prob = find_top(tail, t.size(), ':');
+        const std::size_t succ_end = prob == std::string::npos ? t.size() : prob;
+        set_range(tail, succ_end);
+        skip_spaces();
+        bool empty_successor = false;
+        if (at(pos_) == '*') {
+            const std::size_t star = pos_;
+            set_range(star + 1, succ_end);
+            empty_successor = at_end();
+        }
+        if (!empty_successor) {
+            module_string(tail, succ_end,
+                          [&](SymbolId symbol, const std::vector<std::uint32_t>& params) {
+                              SuccessorModule m;
+                              m.symbol = symbol;
+                              m.first_param = static_cast<std::uint32_t>(p.successor_params.size());
+                              m.count = static_cast<std::uint32_t>(params.size());
+                              p.successor_params.insert(p.successor_params.end(), params.begin(),
+                                                        params.end());
+                              p.successor.push_back(m);
+                          });
+        }
+        p.successor_param_total = static_cast<std::uint32_t>(p.successor_params.size());
+        if (prob != std::string::npos) {
+            set_range(prob + 1, t.size());
+            if (at_end()) fail(pos_, "expected a probability after ':'");
+            p.probability =
+                static_cast<std::int32_t>(compile(parse_segment_expression("the probability")));
+        }
+        set.productions.push_back(std::move(p));
+    }
+
+    // ---- after the last line -----------------------------------------------------------------
+    void index(ProductionSet& set, bool stochastic) {
+        const std::size_t n = g_.symbols.size();
+        set.index_first.assign(n, 0);
+        set.index_count.assign(n, 0);
+        set.certain_length.assign(n, 1);
+        set.certain_arity.assign(n, 0);
+        for (const auto& p : set.productions)
+            ++set.index_count[p.strict[0].symbol];
+        std::uint32_t total = 0;
+        for (std::size_t s = 0; s < n; ++s) {
+            set.index_first[s] = total;
+            total += set.index_count[s];
+            set.max_candidates = std::max(set.max_candidates, set.index_count[s]);
+        }
+        set.index_list.assign(total, 0);
+        std::vector<std::uint32_t> fill(set.index_first);
+        for (std::size_t i = 0; i < set.productions.size(); ++i) {
+            const auto& p = set.productions[i];
+            set.index_list[fill[p.strict[0].symbol]++] = static_cast<std::uint32_t>(i);
+            if (!p.context_free()) set.has_context = true;
+            g_.max_slots = std::max(g_.max_slots, p.slot_count);
+        }
+        for (std::size_t s = 0; s < n; ++s) {
+            if (set.index_count[s] == 0) continue;
+            const auto& p = set.productions[set.index_list[set.index_first[s]]];
+            const bool alone = set.index_count[s] == 1;
+            if (p.context_free() && p.strict.size() == 1 && p.condition < 0 &&
+                (alone || !stochastic)) {
+                set.certain_length[s] = static_cast<std::int32_t>(p.successor.size());
+                set.certain_arity[s] = p.strict[0].arity;
+            } else {
+                set.certain_length[s] = -1;
+            }
+        }
+    }
+
+    void finish() {
+        if (!have_axiom_) {
+            Diagnostic d;
+            d.file = g_.filename;
+            d.message = "the grammar has no 'axiom:'";
+            errors_.push_back(std::move(d));
+        }
+        if (!errors_.empty()) return;
+        bool weighted = false;
+        for (const auto* set : {&g_.main, &g_.homomorphism, &g_.decomposition})
+            for (const auto& p : set->productions)
+                if (p.probability >= 0) weighted = true;
+        g_.stochastic = g_.seed.has_value() || weighted;
+        index(g_.main, g_.stochastic);
+        index(g_.homomorphism, g_.stochastic);
+        index(g_.decomposition, g_.stochastic);
+        g_.context_skip.assign(g_.symbols.size(), have_consider_ ? 1 : 0);
+        for (SymbolId s : context_list_)
+            g_.context_skip[s] = have_consider_ ? 0 : 1;
+        auto find = [&](std::string_view name) {
+            const auto id = g_.symbols.find(name);
+            return id ? *id : no_symbol;
+        };
+        g_.open = find("[");
+        g_.close = find("]");
+        g_.cut = find("%");
+        if (g_.open != no_symbol) g_.context_skip[g_.open] = 0;
+        if (g_.close != no_symbol) g_.context_skip[g_.close] = 0;
+        // The axiom with the default stream (derive re-evaluates it when it draws numbers).
+        Random random(g_.seed.value_or(default_seed));
+        std::vector<double> stack(g_.max_stack + 1), values;
+        for (const auto& m : g_.axiom_source) {
+            values.clear();
+            for (auto e : m.params)
+                values.push_back(evaluate(g_, g_.expressions[e], nullptr, random, stack.data()));
+            g_.axiom.push(m.symbol, values);
+        }
+    }
+
+    std::vector<Diagnostic>* warnings_;
+    Limits limits_;
+    std::vector<Diagnostic> errors_;
+    std::vector<std::string> source_lines_, lines_;
+    GrammarData g_;
+    std::map<std::string, double, std::less<>> defines_;
+    std::vector<std::pair<std::string, std::uint32_t>> slot_names_;
+    std::vector<SymbolId> context_list_;
+    std::vector<Node> nodes_;
+    std::size_t line_index_ = 0;
+    const std::string* text_ = nullptr;
+    std::size_t pos_ = 0, end_ = 0;
+    std::uint32_t depth_ = 0;
+    bool allow_slots_ = false, allow_random_ = true;
+    bool have_axiom_ = false, have_ignore_ = false, have_consider_ = false;
+    Section section_ = Section::main;
+};
+
+} // namespace
+} // namespace detail
+
+Grammar Grammar::parse(std::string_view text, std::string_view filename,
+                       std::vector<Diagnostic>* warnings, const Limits& limits) {
+    detail::Parser parser(text, filename, warnings, limits);
+    return Grammar(std::make_shared<const detail::GrammarData>(parser.run()));
+}
+
+const SymbolTable& Grammar::symbols() const {
+    return data_->symbols;
+}
+const TurtleSettings& Grammar::turtle() const {
+    return data_->turtle;
+}
+const Word& Grammar::axiom() const {
+    return data_->axiom;
+}
+std::uint32_t Grammar::derivation_length() const {
+    return data_->derivation_length;
+}
+std::optional<std::uint64_t> Grammar::seed() const {
+    return data_->seed;
+}
+bool Grammar::stochastic() const {
+    return data_->stochastic;
+}
+bool Grammar::has_homomorphism() const {
+    return !data_->homomorphism.empty();
+}
+bool Grammar::has_decomposition() const {
+    return !data_->decomposition.empty();
+}
+
+} // namespace ramus

@@ -19,3 +19,5 @@ function(ramus_add_test name)
 endfunction()
 
 add_subdirectory(native)
+add_subdirectory(python)
+add_subdirectory(blender)

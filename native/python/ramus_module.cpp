@@ -1,0 +1,942 @@
+// The CPython extension module `_ramus`: grows a tree from grammar text and hands the mesh to
+// Python as typed buffers (array.array 'f' / 'i' / 'I'), ready for Blender's foreach_set.
+//
+// Plain C API under the Limited API 3.10 (Py_LIMITED_API is set by CMake): one `.abi3.so` loads in
+// CPython 3.10+ and in Blender 3.x-5.x. Multi-phase initialisation, per-module state and heap types
+// only (no static PyObjects), so the module can be loaded in several interpreters and reloaded.
+// The C++ work runs with the GIL released; every C++ exception is caught on the worker side and
+// turned into a Python exception after the GIL is taken back.
+#include <Python.h>
+
+#include "ramus/error.hpp"
+#include "ramus/limits.hpp"
+#include "ramus/lsystem.hpp"
+#if __has_include("ramus/pipeline.hpp")
+#include "ramus/pipeline.hpp"
+#define RAMUS_HAVE_PIPELINE 1
+#else
+#define RAMUS_HAVE_PIPELINE 0 // the mesh stage has not landed: grow() raises NotImplementedError
+#endif
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+// PyMemoryView_FromMemory is in the stable ABI since 3.3, its flag joined the Limited API headers
+// only in 3.11; the value is fixed by the ABI.
+#ifndef PyBUF_READ
+#define PyBUF_READ 0x100
+#endif
+
+#ifndef RAMUS_VERSION
+#define RAMUS_VERSION "0.0.0"
+#endif
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Module state
+
+struct ModuleState {
+    PyObject* error;           // ramus.Error(Exception): base of the module's exceptions
+    PyObject* grammar_error;   // ramus.GrammarError(Error, ValueError)
+    PyObject* limit_error;     // ramus.LimitError(Error)
+    PyObject* cancelled_error; // ramus.CancelledError(Error)
+    PyObject* cancel_type;     // ramus.Cancel
+    PyObject* array_type;      // array.array
+    PyObject* json_loads;      // json.loads
+};
+
+ModuleState* state_of(PyObject* module) {
+    return static_cast<ModuleState*>(PyModule_GetState(module));
+}
+
+// Casts a METH_VARARGS | METH_KEYWORDS function to the PyCFunction the method table stores.
+template <typename F> PyCFunction as_cfunction(F* function) {
+    return reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(function));
+}
+
+// A Python str from C++ bytes that may not be valid UTF-8 (grammar source lines).
+PyObject* to_str(const std::string& s) {
+    return PyUnicode_DecodeUTF8(s.data(), static_cast<Py_ssize_t>(s.size()), "replace");
+}
+
+// Stores `value` (a new reference, may be null after a failed call) under `key`; steals it.
+[[maybe_unused]] bool put(PyObject* dict, const char* key, PyObject* value) {
+    if (value == nullptr) return false;
+    const int rc = PyDict_SetItemString(dict, key, value);
+    Py_DECREF(value);
+    return rc == 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cancel: a flag set from any thread (or Blender's modal Esc) and a progress counter the C++ work
+// advances; both are atomics read and written without the GIL.
+
+struct CancelObject {
+    PyObject_HEAD std::atomic<bool> flag;
+    std::atomic<std::uint64_t> progress;
+};
+
+CancelObject* as_cancel(PyObject* self) {
+    return reinterpret_cast<CancelObject*>(self);
+}
+
+PyObject* cancel_new(PyTypeObject* type, PyObject* args, PyObject* kwargs) {
+    static char* keywords[] = {nullptr};
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, ":Cancel", keywords)) return nullptr;
+    auto alloc = reinterpret_cast<allocfunc>(PyType_GetSlot(type, Py_tp_alloc));
+    if (alloc == nullptr) {
+        PyErr_SetString(PyExc_SystemError, "Cancel: no tp_alloc");
+        return nullptr;
+    }
+    PyObject* self = alloc(type, 0);
+    if (self == nullptr) return nullptr;
+    new (&as_cancel(self)->flag) std::atomic<bool>(false);
+    new (&as_cancel(self)->progress) std::atomic<std::uint64_t>(0);
+    return self;
+}
+
+void cancel_dealloc(PyObject* self) {
+    PyTypeObject* type = Py_TYPE(self);
+    // The atomics are trivially destructible; nothing to run before freeing.
+    auto free_fn = reinterpret_cast<freefunc>(PyType_GetSlot(type, Py_tp_free));
+    free_fn(self);
+    Py_DECREF(type); // instances of heap types own a reference to their type
+}
+
+PyObject* cancel_set(PyObject* self, PyObject*) {
+    as_cancel(self)->flag.store(true, std::memory_order_relaxed);
+    Py_RETURN_NONE;
+}
+
+PyObject* cancel_clear(PyObject* self, PyObject*) {
+    as_cancel(self)->flag.store(false, std::memory_order_relaxed);
+    as_cancel(self)->progress.store(0, std::memory_order_relaxed);
+    Py_RETURN_NONE;
+}
+
+PyObject* cancel_is_set(PyObject* self, PyObject*) {
+    return PyBool_FromLong(as_cancel(self)->flag.load(std::memory_order_relaxed) ? 1 : 0);
+}
+
+PyObject* cancel_get_progress(PyObject* self, void*) {
+    return PyLong_FromUnsignedLongLong(as_cancel(self)->progress.load(std::memory_order_relaxed));
+}
+
+PyObject* cancel_repr(PyObject* self) {
+    const std::string text =
+        std::string("<ramus.Cancel set=") +
+        (as_cancel(self)->flag.load(std::memory_order_relaxed) ? "True" : "False") +
+        " progress=" + std::to_string(as_cancel(self)->progress.load(std::memory_order_relaxed)) +
+        ">";
+    return to_str(text);
+}
+
+PyMethodDef cancel_methods[] = {
+    {"set", cancel_set, METH_NOARGS, "Ask the running (or next) call to stop."},
+    {"clear", cancel_clear, METH_NOARGS, "Reset the flag and the progress counter."},
+    {"is_set", cancel_is_set, METH_NOARGS, "True once set() was called."},
+    {nullptr, nullptr, 0, nullptr},
+};
+
+PyGetSetDef cancel_getset[] = {
+    {"progress", cancel_get_progress, nullptr,
+     "Units of work done by the call using this object (modules derived, nodes, rings...); "
+     "readable from any thread while the call runs.",
+     nullptr},
+    {nullptr, nullptr, nullptr, nullptr, nullptr},
+};
+
+PyType_Slot cancel_slots[] = {
+    {Py_tp_doc, const_cast<char*>("Cancel()\n--\n\nA cancel flag and progress counter for "
+                                  "grow()/derive(). Pass it as cancel=; call set() from another "
+                                  "thread to stop the work (CancelledError is raised).")},
+    {Py_tp_new, reinterpret_cast<void*>(cancel_new)},
+    {Py_tp_dealloc, reinterpret_cast<void*>(cancel_dealloc)},
+    {Py_tp_repr, reinterpret_cast<void*>(cancel_repr)},
+    {Py_tp_methods, cancel_methods},
+    {Py_tp_getset, cancel_getset},
+    {0, nullptr},
+};
+
+PyType_Spec cancel_spec = {
+    "ramus.Cancel", static_cast<int>(sizeof(CancelObject)), 0, Py_TPFLAGS_DEFAULT, cancel_slots,
+};
+
+// ---------------------------------------------------------------------------------------------
+// Failures: caught on the worker side (no Python calls without the GIL), raised afterwards.
+
+struct Failure {
+    enum class Kind { none, grammar, limit, cancelled, value, memory, runtime };
+    Kind kind = Kind::none;
+    std::string message;
+    std::vector<ramus::Diagnostic> diagnostics;
+    std::string limit;
+    std::uint64_t value = 0;
+    std::string how_to_raise;
+};
+
+template <typename Work> void guarded(Failure& failure, Work&& work) noexcept {
+    try {
+        work();
+    } catch (const ramus::GrammarError& e) {
+        failure.kind = Failure::Kind::grammar;
+        failure.message = e.what();
+        failure.diagnostics = e.diagnostics();
+    } catch (const ramus::LimitError& e) {
+        failure.kind = Failure::Kind::limit;
+        failure.message = e.what();
+        failure.limit = e.limit();
+        failure.value = e.value();
+        failure.how_to_raise = e.how_to_raise();
+    } catch (const ramus::CancelledError& e) {
+        failure.kind = Failure::Kind::cancelled;
+        failure.message = e.what();
+    } catch (const std::bad_alloc&) {
+        failure.kind = Failure::Kind::memory;
+        failure.message = "out of memory";
+    } catch (const std::invalid_argument& e) {
+        failure.kind = Failure::Kind::value;
+        failure.message = e.what();
+    } catch (const std::domain_error& e) {
+        failure.kind = Failure::Kind::value;
+        failure.message = e.what();
+    } catch (const std::out_of_range& e) {
+        failure.kind = Failure::Kind::value;
+        failure.message = e.what();
+    } catch (const std::exception& e) {
+        failure.kind = Failure::Kind::runtime;
+        failure.message = e.what();
+    } catch (...) {
+        failure.kind = Failure::Kind::runtime;
+        failure.message = "unknown C++ exception";
+    }
+}
+
+// Sets the attributes of a freshly made exception instance; false (with an exception set) on
+// failure.
+bool set_attr(PyObject* object, const char* name, PyObject* value) {
+    if (value == nullptr) return false;
+    const int rc = PyObject_SetAttrString(object, name, value);
+    Py_DECREF(value);
+    return rc == 0;
+}
+
+PyObject* diagnostic_tuple(const ramus::Diagnostic& d) {
+    PyObject* file = to_str(d.file);
+    PyObject* message = to_str(d.message);
+    PyObject* result = nullptr;
+    if (file != nullptr && message != nullptr)
+        result = Py_BuildValue("(OiiO)", file, d.line, d.column, message);
+    Py_XDECREF(file);
+    Py_XDECREF(message);
+    return result;
+}
+
+PyObject* diagnostics_list(const std::vector<ramus::Diagnostic>& diagnostics) {
+    PyObject* list = PyList_New(0);
+    if (list == nullptr) return nullptr;
+    for (const auto& d : diagnostics) {
+        PyObject* item = diagnostic_tuple(d);
+        if (item == nullptr || PyList_Append(list, item) < 0) {
+            Py_XDECREF(item);
+            Py_DECREF(list);
+            return nullptr;
+        }
+        Py_DECREF(item);
+    }
+    return list;
+}
+
+PyObject* warnings_list(const std::vector<ramus::Diagnostic>& warnings) {
+    PyObject* list = PyList_New(0);
+    if (list == nullptr) return nullptr;
+    for (const auto& d : warnings) {
+        PyObject* item = to_str(d.format(false));
+        if (item == nullptr || PyList_Append(list, item) < 0) {
+            Py_XDECREF(item);
+            Py_DECREF(list);
+            return nullptr;
+        }
+        Py_DECREF(item);
+    }
+    return list;
+}
+
+// Raises the Python exception for `failure`; always returns nullptr.
+PyObject* raise(ModuleState* st, const Failure& failure) {
+    PyObject* type = nullptr;
+    switch (failure.kind) {
+    case Failure::Kind::grammar:
+        type = st->grammar_error;
+        break;
+    case Failure::Kind::limit:
+        type = st->limit_error;
+        break;
+    case Failure::Kind::cancelled:
+        type = st->cancelled_error;
+        break;
+    case Failure::Kind::memory:
+        return PyErr_NoMemory();
+    case Failure::Kind::value:
+        type = PyExc_ValueError;
+        break;
+    case Failure::Kind::runtime:
+    case Failure::Kind::none:
+        type = st->error;
+        break;
+    }
+    PyObject* message = to_str(failure.message);
+    if (message == nullptr) return nullptr;
+    PyObject* exc = PyObject_CallFunctionObjArgs(type, message, nullptr);
+    if (exc == nullptr) {
+        Py_DECREF(message);
+        return nullptr;
+    }
+    bool ok = true;
+    if (failure.kind == Failure::Kind::grammar) {
+        // The first error gives the headline attributes; all of them are in .diagnostics.
+        ramus::Diagnostic first;
+        for (const auto& d : failure.diagnostics) {
+            if (d.severity == ramus::Diagnostic::Severity::error) {
+                first = d;
+                break;
+            }
+        }
+        if (first.message.empty() && !failure.diagnostics.empty()) first = failure.diagnostics[0];
+        ok = set_attr(exc, "file", to_str(first.file)) &&
+             set_attr(exc, "line", PyLong_FromLong(first.line)) &&
+             set_attr(exc, "column", PyLong_FromLong(first.column)) &&
+             set_attr(exc, "message",
+                      to_str(first.message.empty() ? failure.message : first.message)) &&
+             set_attr(exc, "diagnostics", diagnostics_list(failure.diagnostics));
+    } else if (failure.kind == Failure::Kind::limit) {
+        ok = set_attr(exc, "limit", to_str(failure.limit)) &&
+             set_attr(exc, "value", PyLong_FromUnsignedLongLong(failure.value)) &&
+             set_attr(exc, "how_to_raise", to_str(failure.how_to_raise)) &&
+             set_attr(exc, "message", Py_NewRef(message));
+    }
+    Py_DECREF(message);
+    if (ok) PyErr_SetObject(type, exc);
+    Py_DECREF(exc);
+    return nullptr;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Argument conversion
+
+// None -> unset; a non-negative int (not a float or bool-like string) -> value.
+bool to_u64(PyObject* object, const char* name, std::uint64_t max,
+            std::optional<std::uint64_t>& out) {
+    if (object == Py_None) return true;
+    PyObject* index = PyNumber_Index(object);
+    if (index == nullptr) {
+        PyErr_Format(PyExc_TypeError, "%s must be an int or None", name);
+        return false;
+    }
+    int overflow = 0;
+    const long long signed_value = PyLong_AsLongLongAndOverflow(index, &overflow);
+    if (signed_value == -1 && PyErr_Occurred()) {
+        Py_DECREF(index);
+        return false;
+    }
+    if (overflow < 0 || (overflow == 0 && signed_value < 0)) {
+        Py_DECREF(index);
+        PyErr_Format(PyExc_ValueError, "%s must be >= 0", name);
+        return false;
+    }
+    unsigned long long value = static_cast<unsigned long long>(signed_value);
+    if (overflow > 0) {
+        value = PyLong_AsUnsignedLongLong(index);
+        if (value == static_cast<unsigned long long>(-1) && PyErr_Occurred()) {
+            Py_DECREF(index);
+            return false;
+        }
+    }
+    Py_DECREF(index);
+    if (value > max) {
+        PyErr_Format(PyExc_ValueError, "%s must be <= %llu", name,
+                     static_cast<unsigned long long>(max));
+        return false;
+    }
+    out = value;
+    return true;
+}
+
+// Same, straight into a field that keeps its default when `object` is None.
+template <typename T> bool to_field(PyObject* object, const char* name, T& field) {
+    std::optional<std::uint64_t> value;
+    if (!to_u64(object, name, static_cast<std::uint64_t>(std::numeric_limits<T>::max()), value))
+        return false;
+    if (value) field = static_cast<T>(*value);
+    return true;
+}
+
+// None -> unset; a finite number > 0 -> value.
+[[maybe_unused]] bool to_positive(PyObject* object, const char* name, std::optional<double>& out) {
+    if (object == Py_None) return true;
+    const double value = PyFloat_AsDouble(object);
+    if (value == -1.0 && PyErr_Occurred()) {
+        PyErr_Clear();
+        PyErr_Format(PyExc_TypeError, "%s must be a number or None", name);
+        return false;
+    }
+    if (!std::isfinite(value) || value <= 0.0) {
+        PyErr_Format(PyExc_ValueError, "%s must be a finite number > 0", name);
+        return false;
+    }
+    out = value;
+    return true;
+}
+
+// cancel= / progress=: None or a Cancel; a new reference in `held` (kept over the GIL-free part).
+bool to_cancel(ModuleState* st, PyObject* object, const char* name, PyObject*& held) {
+    if (object == Py_None) return true;
+    if (!PyObject_TypeCheck(object, reinterpret_cast<PyTypeObject*>(st->cancel_type))) {
+        PyErr_Format(PyExc_TypeError, "%s must be a ramus.Cancel or None", name);
+        return false;
+    }
+    held = Py_NewRef(object);
+    return true;
+}
+
+// The keyword arguments grow() and derive() share.
+struct CommonArgs {
+    std::string text;
+    std::string filename = "<grammar>";
+    ramus::DeriveOptions derive;
+    PyObject* cancel = nullptr;   // owned
+    PyObject* progress = nullptr; // owned
+    std::optional<std::uint64_t> max_nodes;
+
+    CommonArgs() = default;
+    CommonArgs(const CommonArgs&) = delete;
+    CommonArgs& operator=(const CommonArgs&) = delete;
+    ~CommonArgs() {
+        Py_XDECREF(cancel);
+        Py_XDECREF(progress);
+    }
+
+    // Points the core's Control at the Cancel object(s); resets the progress counter.
+    void connect() {
+        CancelObject* p = progress != nullptr ? as_cancel(progress)
+                          : cancel != nullptr ? as_cancel(cancel)
+                                              : nullptr;
+        if (cancel != nullptr) derive.control.cancel = &as_cancel(cancel)->flag;
+        if (p != nullptr) {
+            p->progress.store(0, std::memory_order_relaxed);
+            derive.control.progress = &p->progress;
+        }
+    }
+};
+
+struct RawCommon {
+    PyObject* steps = Py_None;
+    PyObject* seed = Py_None;
+    PyObject* max_modules = Py_None;
+    PyObject* max_parameters = Py_None;
+    PyObject* max_steps = Py_None;
+    PyObject* max_expression_depth = Py_None;
+    PyObject* max_branch_depth = Py_None;
+    PyObject* max_nodes = Py_None;
+    PyObject* cancel = Py_None;
+    PyObject* progress = Py_None;
+};
+
+bool convert_common(ModuleState* st, const RawCommon& raw, CommonArgs& args) {
+    std::optional<std::uint64_t> steps;
+    ramus::Limits& limits = args.derive.limits;
+    if (!to_u64(raw.steps, "steps", 0xFFFFFFFFull, steps) ||
+        !to_u64(raw.seed, "seed", ~0ull, args.derive.seed) ||
+        !to_field(raw.max_modules, "max_modules", limits.max_modules) ||
+        !to_field(raw.max_parameters, "max_parameters", limits.max_parameters) ||
+        !to_field(raw.max_steps, "max_steps", limits.max_steps) ||
+        !to_field(raw.max_expression_depth, "max_expression_depth", limits.max_expression_depth) ||
+        !to_field(raw.max_branch_depth, "max_branch_depth", limits.max_branch_depth) ||
+        !to_u64(raw.max_nodes, "max_nodes", ~0ull, args.max_nodes) ||
+        !to_cancel(st, raw.cancel, "cancel", args.cancel) ||
+        !to_cancel(st, raw.progress, "progress", args.progress))
+        return false;
+    if (steps) args.derive.steps = static_cast<std::uint32_t>(*steps);
+    args.connect();
+    return true;
+}
+
+bool take_text(const char* text, Py_ssize_t length, const char* filename, CommonArgs& args) {
+    try {
+        args.text.assign(text, static_cast<std::size_t>(length));
+        if (filename != nullptr) args.filename = filename;
+    } catch (const std::bad_alloc&) {
+        PyErr_NoMemory();
+        return false;
+    }
+    return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Typed buffers
+
+// Converts any contiguous range of numbers (or of 3-vectors, flattened) to a vector of Out;
+// moves when the type already matches.
+template <typename Out, typename In> std::vector<Out> to_vector(In&& in) {
+    using V = std::remove_cvref_t<decltype(*std::begin(in))>;
+    if constexpr (std::is_same_v<std::remove_cvref_t<In>, std::vector<Out>> &&
+                  std::is_rvalue_reference_v<In&&>) {
+        return std::move(in);
+    } else if constexpr (requires(const V& v) {
+                             v.x;
+                             v.y;
+                             v.z;
+                         }) {
+        std::vector<Out> out;
+        out.reserve(3 * std::size(in));
+        for (const auto& v : in) {
+            out.push_back(static_cast<Out>(v.x));
+            out.push_back(static_cast<Out>(v.y));
+            out.push_back(static_cast<Out>(v.z));
+        }
+        return out;
+    } else {
+        std::vector<Out> out;
+        out.reserve(std::size(in));
+        for (const auto& v : in)
+            out.push_back(static_cast<Out>(v));
+        return out;
+    }
+}
+
+// array.array(typecode) filled with a copy of `values`.
+template <typename T>
+PyObject* make_array(ModuleState* st, const char* typecode, const std::vector<T>& values) {
+    PyObject* array = PyObject_CallFunction(st->array_type, "s", typecode);
+    if (array == nullptr || values.empty()) return array;
+    PyObject* view =
+        PyMemoryView_FromMemory(const_cast<char*>(reinterpret_cast<const char*>(values.data())),
+                                static_cast<Py_ssize_t>(values.size() * sizeof(T)), PyBUF_READ);
+    if (view == nullptr) {
+        Py_DECREF(array);
+        return nullptr;
+    }
+    PyObject* done = PyObject_CallMethod(array, "frombytes", "O", view);
+    Py_DECREF(view);
+    if (done == nullptr) {
+        Py_DECREF(array);
+        return nullptr;
+    }
+    Py_DECREF(done);
+    return array;
+}
+
+// ---------------------------------------------------------------------------------------------
+// grow()
+
+#if RAMUS_HAVE_PIPELINE
+struct GrowResult {
+    std::vector<float> positions, radius, distance;
+    std::vector<std::int32_t> triangles, branch_order;
+    std::vector<std::uint32_t> instance_kind;
+    std::vector<float> instance_size, instance_position, instance_heading, instance_left,
+        instance_up;
+    std::string stats_json;
+    std::vector<ramus::Diagnostic> warnings;
+    std::uint32_t steps = 0;
+    std::uint64_t seed = 0;
+    std::uint64_t modules = 0;
+};
+
+void push3(std::vector<float>& out, const auto& v) {
+    out.push_back(static_cast<float>(v.x));
+    out.push_back(static_cast<float>(v.y));
+    out.push_back(static_cast<float>(v.z));
+}
+
+void grow_work(const CommonArgs& args, ramus::GrowOptions options, GrowResult& result) {
+    const ramus::Grammar grammar =
+        ramus::Grammar::parse(args.text, args.filename, &result.warnings, args.derive.limits);
+    options.derive = args.derive;
+    ramus::Tree tree = ramus::grow(grammar, options);
+
+    result.steps = tree.derivation.steps;
+    result.seed = tree.derivation.seed;
+    result.modules = tree.derivation.word.size();
+    result.positions = to_vector<float>(std::move(tree.mesh.positions));
+    result.triangles = to_vector<std::int32_t>(std::move(tree.mesh.triangles));
+    result.radius = to_vector<float>(std::move(tree.mesh.radius));
+    result.branch_order = to_vector<std::int32_t>(std::move(tree.mesh.branch_order));
+    result.distance = to_vector<float>(std::move(tree.mesh.distance));
+    const auto& instances = tree.skeleton.instances;
+    result.instance_kind.reserve(instances.size());
+    result.instance_size.reserve(instances.size());
+    for (const auto& in : instances) {
+        result.instance_kind.push_back(in.kind);
+        result.instance_size.push_back(static_cast<float>(in.size));
+        push3(result.instance_position, in.position);
+        push3(result.instance_heading, in.heading);
+        push3(result.instance_left, in.left);
+        push3(result.instance_up, in.up);
+    }
+    result.stats_json = ramus::stats_to_json(tree.stats);
+}
+
+PyObject* instances_dict(ModuleState* st, const GrowResult& r) {
+    PyObject* d = PyDict_New();
+    if (d == nullptr) return nullptr;
+    if (!put(d, "count", PyLong_FromSize_t(r.instance_kind.size())) ||
+        !put(d, "kind", make_array(st, "I", r.instance_kind)) ||
+        !put(d, "size", make_array(st, "f", r.instance_size)) ||
+        !put(d, "position", make_array(st, "f", r.instance_position)) ||
+        !put(d, "heading", make_array(st, "f", r.instance_heading)) ||
+        !put(d, "left", make_array(st, "f", r.instance_left)) ||
+        !put(d, "up", make_array(st, "f", r.instance_up))) {
+        Py_DECREF(d);
+        return nullptr;
+    }
+    return d;
+}
+
+PyObject* result_dict(ModuleState* st, const GrowResult& r) {
+    PyObject* d = PyDict_New();
+    if (d == nullptr) return nullptr;
+    PyObject* stats_text = to_str(r.stats_json);
+    PyObject* stats = stats_text != nullptr
+                          ? PyObject_CallFunctionObjArgs(st->json_loads, stats_text, nullptr)
+                          : nullptr;
+    Py_XDECREF(stats_text);
+    const bool ok = put(d, "positions", make_array(st, "f", r.positions)) &&
+                    put(d, "triangles", make_array(st, "i", r.triangles)) &&
+                    put(d, "radius", make_array(st, "f", r.radius)) &&
+                    put(d, "branch_order", make_array(st, "i", r.branch_order)) &&
+                    put(d, "distance", make_array(st, "f", r.distance)) &&
+                    put(d, "vertex_count", PyLong_FromSize_t(r.positions.size() / 3)) &&
+                    put(d, "triangle_count", PyLong_FromSize_t(r.triangles.size() / 3)) &&
+                    put(d, "instances", instances_dict(st, r)) && put(d, "stats", stats) &&
+                    put(d, "warnings", warnings_list(r.warnings)) &&
+                    put(d, "steps", PyLong_FromUnsignedLong(r.steps)) &&
+                    put(d, "seed", PyLong_FromUnsignedLongLong(r.seed)) &&
+                    put(d, "modules", PyLong_FromUnsignedLongLong(r.modules));
+    if (!ok) {
+        Py_DECREF(d);
+        return nullptr;
+    }
+    return d;
+}
+
+PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
+    ModuleState* st = state_of(module);
+    static const char* keywords[] = {"grammar",
+                                     "steps",
+                                     "seed",
+                                     "resolution",
+                                     "refine",
+                                     "interval",
+                                     "width_scale",
+                                     "max_modules",
+                                     "max_parameters",
+                                     "max_steps",
+                                     "max_expression_depth",
+                                     "max_branch_depth",
+                                     "max_nodes",
+                                     "cancel",
+                                     "progress",
+                                     "filename",
+                                     nullptr};
+    const char* text = nullptr;
+    Py_ssize_t length = 0;
+    int resolution = 8;
+    int refine = 0;
+    PyObject* interval = Py_None;
+    PyObject* width_scale = Py_None;
+    const char* filename = "<grammar>";
+    RawCommon raw;
+    if (!PyArg_ParseTupleAndKeywords(
+            args, kwargs, "s#|$OOipOOOOOOOOOOs:grow", const_cast<char**>(keywords), &text, &length,
+            &raw.steps, &raw.seed, &resolution, &refine, &interval, &width_scale, &raw.max_modules,
+            &raw.max_parameters, &raw.max_steps, &raw.max_expression_depth, &raw.max_branch_depth,
+            &raw.max_nodes, &raw.cancel, &raw.progress, &filename))
+        return nullptr;
+
+    CommonArgs common;
+    if (!take_text(text, length, filename, common) || !convert_common(st, raw, common))
+        return nullptr;
+    if (resolution < 3 || resolution > 4096) {
+        PyErr_SetString(PyExc_ValueError, "resolution must be between 3 and 4096");
+        return nullptr;
+    }
+    ramus::GrowOptions options;
+    std::optional<double> interval_value;
+    if (!to_positive(interval, "interval", interval_value) ||
+        !to_positive(width_scale, "width_scale", options.width_scale))
+        return nullptr;
+    options.resolution = resolution;
+    options.refine = refine != 0;
+    if (interval_value) options.interval = *interval_value;
+    if (common.max_nodes) options.max_nodes = *common.max_nodes;
+
+    GrowResult result;
+    Failure failure;
+    PyThreadState* thread = PyEval_SaveThread();
+    guarded(failure, [&] { grow_work(common, options, result); });
+    PyEval_RestoreThread(thread);
+    if (failure.kind != Failure::Kind::none) return raise(st, failure);
+    return result_dict(st, result);
+}
+
+#else
+PyObject* grow(PyObject*, PyObject*, PyObject*) {
+    PyErr_SetString(PyExc_NotImplementedError,
+                    "ramus: this build has no mesh stage yet (ramus/pipeline.hpp is missing)");
+    return nullptr;
+}
+#endif
+
+// ---------------------------------------------------------------------------------------------
+// derive() and check()
+
+PyObject* derive(PyObject* module, PyObject* args, PyObject* kwargs) {
+    ModuleState* st = state_of(module);
+    static const char* keywords[] = {"grammar",
+                                     "steps",
+                                     "seed",
+                                     "drawn",
+                                     "max_modules",
+                                     "max_parameters",
+                                     "max_steps",
+                                     "max_expression_depth",
+                                     "max_branch_depth",
+                                     "cancel",
+                                     "progress",
+                                     "filename",
+                                     nullptr};
+    const char* text = nullptr;
+    Py_ssize_t length = 0;
+    int drawn = 0;
+    const char* filename = "<grammar>";
+    RawCommon raw;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "s#|$OOpOOOOOOOs:derive",
+                                     const_cast<char**>(keywords), &text, &length, &raw.steps,
+                                     &raw.seed, &drawn, &raw.max_modules, &raw.max_parameters,
+                                     &raw.max_steps, &raw.max_expression_depth,
+                                     &raw.max_branch_depth, &raw.cancel, &raw.progress, &filename))
+        return nullptr;
+    CommonArgs common;
+    if (!take_text(text, length, filename, common) || !convert_common(st, raw, common))
+        return nullptr;
+
+    std::string word;
+    Failure failure;
+    PyThreadState* thread = PyEval_SaveThread();
+    guarded(failure, [&] {
+        const ramus::Grammar grammar =
+            ramus::Grammar::parse(common.text, common.filename, nullptr, common.derive.limits);
+        ramus::Derivation derivation = ramus::derive(grammar, common.derive);
+        if (drawn != 0) {
+            word = ramus::format_word(ramus::drawn_word(grammar, derivation.word, common.derive),
+                                      grammar.symbols());
+        } else {
+            word = ramus::format_word(derivation.word, grammar.symbols());
+        }
+    });
+    PyEval_RestoreThread(thread);
+    if (failure.kind != Failure::Kind::none) return raise(st, failure);
+    return to_str(word);
+}
+
+PyObject* check(PyObject* module, PyObject* args, PyObject* kwargs) {
+    ModuleState* st = state_of(module);
+    static const char* keywords[] = {"grammar", "filename", nullptr};
+    const char* text = nullptr;
+    Py_ssize_t length = 0;
+    const char* filename = "<grammar>";
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "s#|$s:check", const_cast<char**>(keywords),
+                                     &text, &length, &filename))
+        return nullptr;
+    CommonArgs common;
+    if (!take_text(text, length, filename, common)) return nullptr;
+    std::vector<ramus::Diagnostic> warnings;
+    Failure failure;
+    PyThreadState* thread = PyEval_SaveThread();
+    guarded(failure, [&] { ramus::Grammar::parse(common.text, common.filename, &warnings); });
+    PyEval_RestoreThread(thread);
+    if (failure.kind != Failure::Kind::none) return raise(st, failure);
+    return warnings_list(warnings);
+}
+
+PyObject* default_limits() {
+    const ramus::Limits limits;
+#if RAMUS_HAVE_PIPELINE
+    const std::uint64_t max_nodes = ramus::GrowOptions{}.max_nodes;
+#else
+    const std::uint64_t max_nodes = 0;
+#endif
+    return Py_BuildValue("{sKsKsIsIsIsK}", "max_modules",
+                         static_cast<unsigned long long>(limits.max_modules), "max_parameters",
+                         static_cast<unsigned long long>(limits.max_parameters), "max_steps",
+                         static_cast<unsigned int>(limits.max_steps), "max_expression_depth",
+                         static_cast<unsigned int>(limits.max_expression_depth), "max_branch_depth",
+                         static_cast<unsigned int>(limits.max_branch_depth), "max_nodes",
+                         static_cast<unsigned long long>(max_nodes));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The module
+
+PyMethodDef module_methods[] = {
+    {"grow", as_cfunction(grow), METH_VARARGS | METH_KEYWORDS,
+     "grow(grammar, *, steps=None, seed=None, resolution=8, refine=False, interval=None,\n"
+     "     width_scale=None, max_modules=None, max_parameters=None, max_steps=None,\n"
+     "     max_expression_depth=None, max_branch_depth=None, max_nodes=None, cancel=None,\n"
+     "     progress=None, filename='<grammar>')\n--\n\n"
+     "Grows one tree from cpfg grammar text. Returns a dict: positions (array 'f', x y z per\n"
+     "vertex), triangles (array 'i', 3 vertex indices each), radius/distance (array 'f') and\n"
+     "branch_order (array 'i') per vertex, instances (dict of arrays), stats (dict), warnings\n"
+     "(list of str), steps, seed, modules. None keeps the grammar's or the core's default.\n"
+     "Raises GrammarError, LimitError, CancelledError, ValueError, MemoryError."},
+    {"derive", as_cfunction(derive), METH_VARARGS | METH_KEYWORDS,
+     "derive(grammar, *, steps=None, seed=None, drawn=False, ..., filename='<grammar>')\n--\n\n"
+     "The derived word as `ramus derive` prints it (after the homomorphism when drawn)."},
+    {"check", as_cfunction(check), METH_VARARGS | METH_KEYWORDS,
+     "check(grammar, *, filename='<grammar>')\n--\n\n"
+     "Parses the grammar: raises GrammarError, or returns the list of warnings."},
+    {nullptr, nullptr, 0, nullptr},
+};
+
+PyObject* new_exception(const char* name, const char* doc, PyObject* base1, PyObject* base2) {
+    PyObject* bases = base2 != nullptr ? PyTuple_Pack(2, base1, base2) : PyTuple_Pack(1, base1);
+    if (bases == nullptr) return nullptr;
+    PyObject* type = PyErr_NewExceptionWithDoc(name, doc, bases, nullptr);
+    Py_DECREF(bases);
+    return type;
+}
+
+PyObject* import_attr(const char* module_name, const char* attr) {
+    PyObject* module = PyImport_ImportModule(module_name);
+    if (module == nullptr) return nullptr;
+    PyObject* value = PyObject_GetAttrString(module, attr);
+    Py_DECREF(module);
+    return value;
+}
+
+// foreach_set needs buffers whose items are exactly float32 / int32.
+bool check_itemsize(ModuleState* st, const char* typecode, long expected) {
+    PyObject* array = PyObject_CallFunction(st->array_type, "s", typecode);
+    if (array == nullptr) return false;
+    PyObject* size = PyObject_GetAttrString(array, "itemsize");
+    Py_DECREF(array);
+    if (size == nullptr) return false;
+    const long value = PyLong_AsLong(size);
+    Py_DECREF(size);
+    if (value == -1 && PyErr_Occurred()) return false;
+    if (value != expected) {
+        PyErr_Format(PyExc_ImportError, "ramus: array typecode '%s' has %ld-byte items, not %ld",
+                     typecode, value, expected);
+        return false;
+    }
+    return true;
+}
+
+int module_exec(PyObject* module) {
+    ModuleState* st = state_of(module);
+    st->error =
+        new_exception("ramus.Error", "Base class of Ramus' errors.", PyExc_Exception, nullptr);
+    if (st->error == nullptr || PyModule_AddObjectRef(module, "Error", st->error) < 0) return -1;
+    st->grammar_error = new_exception(
+        "ramus.GrammarError",
+        "The grammar text is wrong. Attributes: file, line, column (1-based; 0 when unknown), "
+        "message (the first error), diagnostics (list of (file, line, column, message)).",
+        st->error, PyExc_ValueError);
+    if (st->grammar_error == nullptr ||
+        PyModule_AddObjectRef(module, "GrammarError", st->grammar_error) < 0)
+        return -1;
+    st->limit_error = new_exception(
+        "ramus.LimitError",
+        "A configured limit was reached. Attributes: limit (its keyword, e.g. 'max_modules'), "
+        "value, how_to_raise, message.",
+        st->error, nullptr);
+    if (st->limit_error == nullptr ||
+        PyModule_AddObjectRef(module, "LimitError", st->limit_error) < 0)
+        return -1;
+    st->cancelled_error =
+        new_exception("ramus.CancelledError", "The call was cancelled through its Cancel object.",
+                      st->error, nullptr);
+    if (st->cancelled_error == nullptr ||
+        PyModule_AddObjectRef(module, "CancelledError", st->cancelled_error) < 0)
+        return -1;
+    st->cancel_type = PyType_FromModuleAndSpec(module, &cancel_spec, nullptr);
+    if (st->cancel_type == nullptr || PyModule_AddObjectRef(module, "Cancel", st->cancel_type) < 0)
+        return -1;
+    st->array_type = import_attr("array", "array");
+    if (st->array_type == nullptr) return -1;
+    st->json_loads = import_attr("json", "loads");
+    if (st->json_loads == nullptr) return -1;
+    if (!check_itemsize(st, "f", 4) || !check_itemsize(st, "i", 4) || !check_itemsize(st, "I", 4))
+        return -1;
+    if (PyModule_AddStringConstant(module, "__version__", RAMUS_VERSION) < 0) return -1;
+    PyObject* limits = default_limits();
+    if (limits == nullptr) return -1;
+    const int rc = PyModule_AddObjectRef(module, "DEFAULT_LIMITS", limits);
+    Py_DECREF(limits);
+    return rc;
+}
+
+int module_traverse(PyObject* module, visitproc visit, void* arg) {
+    ModuleState* st = state_of(module);
+    if (st == nullptr) return 0;
+    Py_VISIT(st->error);
+    Py_VISIT(st->grammar_error);
+    Py_VISIT(st->limit_error);
+    Py_VISIT(st->cancelled_error);
+    Py_VISIT(st->cancel_type);
+    Py_VISIT(st->array_type);
+    Py_VISIT(st->json_loads);
+    return 0;
+}
+
+int module_clear(PyObject* module) {
+    ModuleState* st = state_of(module);
+    if (st == nullptr) return 0;
+    Py_CLEAR(st->error);
+    Py_CLEAR(st->grammar_error);
+    Py_CLEAR(st->limit_error);
+    Py_CLEAR(st->cancelled_error);
+    Py_CLEAR(st->cancel_type);
+    Py_CLEAR(st->array_type);
+    Py_CLEAR(st->json_loads);
+    return 0;
+}
+
+void module_free(void* module) {
+    module_clear(static_cast<PyObject*>(module));
+}
+
+PyModuleDef_Slot module_slots[] = {
+    {Py_mod_exec, reinterpret_cast<void*>(module_exec)},
+    {0, nullptr},
+};
+
+PyModuleDef module_def = {
+    PyModuleDef_HEAD_INIT,
+    "_ramus",
+    "Ramus' native core: grow trees from L-system grammars into one closed triangle mesh.",
+    static_cast<Py_ssize_t>(sizeof(ModuleState)),
+    module_methods,
+    module_slots,
+    module_traverse,
+    module_clear,
+    module_free,
+};
+
+} // namespace
+
+PyMODINIT_FUNC PyInit__ramus(void) {
+    return PyModuleDef_Init(&module_def);
+}

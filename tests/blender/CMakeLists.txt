@@ -1,0 +1,1 @@
+# In-Blender tests (added below).

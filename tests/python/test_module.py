@@ -1,0 +1,272 @@
+"""Plain-CPython tests of the extension module `_ramus` (no bpy, no numpy, no pytest).
+
+Run: RAMUS_PYTHON_DIR=build/python python3 -m unittest discover -s tests/python
+"""
+import array
+import gc
+import math
+import os
+import sys
+import threading
+import time
+import unittest
+
+sys.path.insert(0, os.environ.get("RAMUS_PYTHON_DIR", os.path.join(os.getcwd(), "build", "python")))
+import _ramus  # noqa: E402
+
+# ABOP figure 1.24 (d): a bracketed plant, deterministic.
+PLANT = """\
+angle increment: 22.5
+axiom: X
+X --> F[+X][-X]FX
+F --> FF
+endlsystem
+"""
+
+# Stochastic: three competing productions (ABOP figure 1.27).
+STOCHASTIC = """\
+angle increment: 25.7
+seed: 7
+axiom: F
+F --> F[+F]F[-F]F : 1
+F --> F[+F]F : 1
+F --> F[-F]F : 1
+endlsystem
+"""
+
+# Doubles every step: explodes past any limit.
+EXPLODING = "axiom: F\nF --> FF\nendlsystem\n"
+
+
+def _have_grow():
+    try:
+        _ramus.grow("axiom: F\nendlsystem\n", steps=0)
+    except NotImplementedError:
+        return False
+    return True
+
+
+HAVE_GROW = _have_grow()
+
+
+def grow_or_skip(test, *args, **kwargs):
+    try:
+        return _ramus.grow(*args, **kwargs)
+    except NotImplementedError as e:  # the mesh stage is not in this build yet
+        test.skipTest(str(e))
+
+
+def rss_bytes():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+class ModuleTest(unittest.TestCase):
+    def test_names_and_exception_hierarchy(self):
+        self.assertTrue(issubclass(_ramus.GrammarError, ValueError))
+        self.assertTrue(issubclass(_ramus.GrammarError, _ramus.Error))
+        self.assertTrue(issubclass(_ramus.LimitError, _ramus.Error))
+        self.assertFalse(issubclass(_ramus.LimitError, ValueError))
+        self.assertTrue(issubclass(_ramus.CancelledError, _ramus.Error))
+        self.assertRegex(_ramus.__version__, r"^\d+\.\d+\.\d+$")
+        self.assertIn("max_modules", _ramus.DEFAULT_LIMITS)
+        self.assertTrue(_ramus.__file__.endswith(".abi3.so"), _ramus.__file__)
+
+    def test_buffers_types_and_lengths(self):
+        tree = grow_or_skip(self, PLANT, steps=4, resolution=6)
+        positions, triangles = tree["positions"], tree["triangles"]
+        self.assertIsInstance(positions, array.array)
+        self.assertEqual((positions.typecode, positions.itemsize), ("f", 4))
+        self.assertEqual((triangles.typecode, triangles.itemsize), ("i", 4))
+        n, t = tree["vertex_count"], tree["triangle_count"]
+        self.assertGreater(n, 0)
+        self.assertGreater(t, 0)
+        self.assertEqual(len(positions), 3 * n)
+        self.assertEqual(len(triangles), 3 * t)
+        self.assertEqual(memoryview(positions).format, "f")
+        self.assertEqual(memoryview(triangles).format, "i")
+        for name, code in (("radius", "f"), ("distance", "f"), ("branch_order", "i")):
+            self.assertEqual(tree[name].typecode, code, name)
+            self.assertEqual(len(tree[name]), n, name)
+        self.assertTrue(all(0 <= i < n for i in triangles))
+        self.assertTrue(all(math.isfinite(x) for x in positions))
+        self.assertTrue(all(r >= 0 for r in tree["radius"]))
+        self.assertGreater(max(tree["branch_order"]), 0)  # the plant has side branches
+        self.assertGreater(max(tree["distance"]), 0)
+        # Every vertex is used by some triangle.
+        self.assertEqual(set(triangles), set(range(n)))
+
+    def test_stats_and_bookkeeping(self):
+        tree = grow_or_skip(self, PLANT, steps=3)
+        self.assertEqual(tree["steps"], 3)
+        self.assertEqual(tree["modules"], len(_ramus.derive(PLANT, steps=3)))  # no parameters
+        stats = tree["stats"]
+        self.assertIsInstance(stats, dict)
+        self.assertEqual(stats.get("triangles"), tree["triangle_count"])
+        self.assertEqual(stats.get("vertices"), tree["vertex_count"])
+        self.assertIsInstance(tree["warnings"], list)
+
+    def test_instances(self):
+        tree = grow_or_skip(self, "axiom: F[+F~(2)]F~(3)\nendlsystem\n", steps=0)
+        inst = tree["instances"]
+        self.assertEqual(inst["count"], 2)
+        self.assertEqual(inst["kind"].typecode, "I")
+        self.assertEqual(sorted(inst["kind"]), [2, 3])
+        for key in ("position", "heading", "left", "up"):
+            self.assertEqual(inst[key].typecode, "f")
+            self.assertEqual(len(inst[key]), 6, key)
+        # The plain F~(3) instance sits at the top of the two-segment stem: z == 2.
+        k = list(inst["kind"]).index(3)
+        self.assertAlmostEqual(inst["position"][3 * k + 2], 2.0, places=5)
+
+    def test_deterministic(self):
+        a = grow_or_skip(self, STOCHASTIC, steps=3, seed=11)
+        b = _ramus.grow(STOCHASTIC, steps=3, seed=11)
+        c = _ramus.grow(STOCHASTIC, steps=3, seed=12)
+        self.assertEqual(a["positions"].tobytes(), b["positions"].tobytes())
+        self.assertEqual(a["triangles"].tobytes(), b["triangles"].tobytes())
+        self.assertEqual(a["seed"], 11)
+        self.assertNotEqual(_ramus.derive(STOCHASTIC, steps=3, seed=11),
+                            _ramus.derive(STOCHASTIC, steps=3, seed=12))
+        self.assertNotEqual(a["positions"].tobytes(), c["positions"].tobytes())
+
+    def test_derive(self):
+        self.assertEqual(_ramus.derive(EXPLODING, steps=3), "FFFFFFFF")
+        self.assertEqual(_ramus.derive("axiom: A(1)\nA(x) --> A(x*2)B\nendlsystem\n", steps=2),
+                         "A(4)BB")
+
+    def test_grammar_error_has_line_and_column(self):
+        text = "axiom: F\n\nF --> F(1,\nendlsystem\n"
+        for call in (_ramus.check, _ramus.derive) + ((_ramus.grow,) if HAVE_GROW else ()):
+            with self.subTest(call=call.__name__):
+                with self.assertRaises(_ramus.GrammarError) as cm:
+                    call(text, filename="tree.l")
+                e = cm.exception
+                self.assertIsInstance(e, ValueError)
+                self.assertEqual(e.line, 3)
+                self.assertGreater(e.column, 0)
+                self.assertEqual(e.file, "tree.l")
+                self.assertTrue(e.message)
+                self.assertIn("tree.l:3:", str(e))
+                self.assertGreaterEqual(len(e.diagnostics), 1)
+                self.assertEqual(e.diagnostics[0][:2], ("tree.l", 3))
+
+    def test_check_returns_warnings(self):
+        self.assertEqual(_ramus.check(PLANT), [])
+        warnings = _ramus.check("frobnicate: 3\naxiom: F\nendlsystem\n")
+        self.assertIsInstance(warnings, list)
+        self.assertTrue(all(isinstance(w, str) for w in warnings))
+
+    def test_limit_error(self):
+        start = time.monotonic()
+        with self.assertRaises(_ramus.LimitError) as cm:
+            _ramus.derive(EXPLODING, steps=40, max_modules=10_000)
+        self.assertLess(time.monotonic() - start, 5)
+        e = cm.exception
+        self.assertTrue(e.limit)
+        self.assertEqual(e.value, 10_000)
+        self.assertIn("limit", str(e))
+        with self.assertRaises(_ramus.LimitError):
+            grow_or_skip(self, EXPLODING, steps=40, max_modules=10_000)
+
+    def test_bad_arguments(self):
+        bad = [
+            (dict(steps=-1), ValueError), (dict(steps=1.5), TypeError),
+            (dict(seed="x"), TypeError), (dict(max_modules=-5), ValueError),
+            (dict(cancel="yes"), TypeError), (dict(progress=3), TypeError),
+            (dict(steps=2 ** 40), ValueError), (dict(nonsense=1), TypeError),
+        ]
+        for kwargs, exc in bad:
+            with self.subTest(kwargs=kwargs):
+                with self.assertRaises(exc):
+                    _ramus.derive(PLANT, **kwargs)
+        with self.assertRaises(TypeError):
+            _ramus.derive(42)
+        with self.assertRaises(TypeError):
+            _ramus.derive(PLANT, 3)  # options are keyword-only
+        try:
+            _ramus.grow(PLANT, steps=0)
+        except NotImplementedError:
+            return
+        for kwargs, exc in [(dict(resolution=2), ValueError), (dict(width_scale=0), ValueError),
+                            (dict(width_scale=float("nan")), ValueError),
+                            (dict(interval=-1.0), ValueError), (dict(interval="a"), TypeError)]:
+            with self.subTest(kwargs=kwargs):
+                with self.assertRaises(exc):
+                    _ramus.grow(PLANT, steps=1, **kwargs)
+
+    def test_cancel_object(self):
+        c = _ramus.Cancel()
+        self.assertFalse(c.is_set())
+        self.assertEqual(c.progress, 0)
+        c.set()
+        self.assertTrue(c.is_set())
+        with self.assertRaises(_ramus.CancelledError):
+            _ramus.derive(EXPLODING, steps=20, cancel=c)
+        c.clear()
+        self.assertFalse(c.is_set())
+        self.assertEqual(_ramus.derive(EXPLODING, steps=4, cancel=c), "F" * 16)
+        self.assertGreater(c.progress, 0)
+        with self.assertRaises(TypeError):
+            _ramus.Cancel(1)
+
+    def test_cancel_from_another_thread_while_gil_released(self):
+        # A derivation of ~33 M modules takes long enough to be watched; the main thread can only
+        # read progress mid-way if the worker released the GIL.
+        c = _ramus.Cancel()
+        outcome = {}
+
+        def work():
+            try:
+                outcome["word"] = _ramus.derive(EXPLODING, steps=25, cancel=c)
+            except _ramus.CancelledError:
+                outcome["cancelled"] = True
+
+        thread = threading.Thread(target=work)
+        thread.start()
+        deadline = time.monotonic() + 30
+        seen = 0
+        while time.monotonic() < deadline and thread.is_alive():
+            seen = c.progress
+            if seen > 0:
+                break
+            time.sleep(0.0005)
+        c.set()
+        thread.join(60)
+        self.assertFalse(thread.is_alive())
+        self.assertGreater(seen, 0, "progress never moved while the call ran")
+        self.assertEqual(outcome, {"cancelled": True})
+
+    def test_no_leaks(self):
+        def round_():
+            for _ in range(20):
+                try:
+                    _ramus.grow(PLANT, steps=2, resolution=5)
+                except NotImplementedError:
+                    _ramus.derive(PLANT, steps=2)
+                with self.assertRaises(_ramus.GrammarError):
+                    _ramus.check("axiom: F(\n")
+                with self.assertRaises(_ramus.LimitError):
+                    _ramus.derive(EXPLODING, steps=30, max_modules=1000)
+                with self.assertRaises(TypeError):
+                    _ramus.derive(PLANT, steps="x")
+                _ramus.Cancel().set()
+
+        for _ in range(10):  # warm up allocators and caches
+            round_()
+        gc.collect()
+        objects = len(gc.get_objects())
+        refs = sys.gettotalrefcount() if hasattr(sys, "gettotalrefcount") else None
+        rss = rss_bytes()
+        for _ in range(150):  # 3000 of each call
+            round_()
+        gc.collect()
+        self.assertLess(len(gc.get_objects()) - objects, 100)
+        if refs is not None:
+            self.assertLess(sys.gettotalrefcount() - refs, 1000)
+        growth = rss_bytes() - rss
+        self.assertLess(growth, 8 * 1024 * 1024, f"RSS grew by {growth / 1e6:.1f} MB")
+
+
+if __name__ == "__main__":
+    unittest.main()

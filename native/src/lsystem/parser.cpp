@@ -383,9 +383,9 @@ private:
     }
     int parse_unary() {
         skip_spaces();
-        DepthGuard guard(*this, pos_);
         const char c = at(pos_);
         if (c == '-' || c == '+' || (c == '!' && at(pos_ + 1) != '=')) {
+            DepthGuard guard(*this, pos_);
             ++pos_;
             const int operand = parse_unary();
             if (c == '+') return operand;
@@ -403,6 +403,7 @@ private:
     int parse_power() {
         const int base = parse_primary();
         if (peek_operator() == "^") {
+            DepthGuard guard(*this, pos_);
             ++pos_;
             const int exponent = parse_unary(); // right-associative: 2^3^2 = 2^9
             return binary(Op::pow, base, exponent);
@@ -516,12 +517,21 @@ private:
         return add_node(n);
     }
 
-    // Emits bytecode for node `n` (relative jump targets), tracking the stack depth.
+    // Emits bytecode for node `index` (jump targets relative to the expression's start),
+    // tracking the stack depth. Left-associative chains (a+b+c+...) are walked iteratively, so
+    // the recursion is bounded by the parser's nesting limit, not by the length of a sum.
     void emit(int index, std::vector<Instruction>& code, std::uint32_t& depth,
               std::uint32_t& deepest) {
-        const Node n = nodes_[static_cast<std::size_t>(index)];
         auto push = [&] { deepest = std::max(deepest, ++depth); };
         auto here = [&] { return static_cast<std::uint32_t>(code.size()); };
+        auto node = [&](int i) { return nodes_[static_cast<std::size_t>(i)]; };
+        std::vector<int> spine;
+        int leaf = index;
+        while (node(leaf).kind == Node::Kind::binary || node(leaf).kind == Node::Kind::logical) {
+            spine.push_back(leaf);
+            leaf = node(leaf).a;
+        }
+        const Node n = node(leaf);
         switch (n.kind) {
         case Node::Kind::number:
             code.push_back({Op::constant, static_cast<std::uint32_t>(g_.constants.size())});
@@ -536,22 +546,6 @@ private:
             emit(n.a, code, depth, deepest);
             code.push_back({n.op, 0});
             break;
-        case Node::Kind::binary:
-            emit(n.a, code, depth, deepest);
-            emit(n.b, code, depth, deepest);
-            code.push_back({n.op, 0});
-            --depth;
-            break;
-        case Node::Kind::logical: {
-            emit(n.a, code, depth, deepest);
-            const auto jump = here();
-            code.push_back({n.op, 0});
-            --depth;
-            emit(n.b, code, depth, deepest);
-            code.push_back({Op::to_bool, 0});
-            code[jump].arg = here();
-            break;
-        }
         case Node::Kind::ternary: {
             emit(n.a, code, depth, deepest);
             const auto to_else = here();
@@ -576,6 +570,24 @@ private:
                 code.push_back({Op::call1, static_cast<std::uint32_t>(n.function)});
             }
             break;
+        case Node::Kind::binary:
+        case Node::Kind::logical:
+            break; // not a leaf
+        }
+        for (std::size_t k = spine.size(); k-- > 0;) {
+            const Node parent = node(spine[k]);
+            if (parent.kind == Node::Kind::binary) {
+                emit(parent.b, code, depth, deepest);
+                code.push_back({parent.op, 0});
+                --depth;
+            } else {
+                const auto jump = here();
+                code.push_back({parent.op, 0});
+                --depth;
+                emit(parent.b, code, depth, deepest);
+                code.push_back({Op::to_bool, 0});
+                code[jump].arg = here();
+            }
         }
     }
 

@@ -38,7 +38,7 @@ public:
         what_ = what;
         dst.clear();
         const std::size_t n = src.size();
-        if (set.empty()) {
+        if (set.empty() && (!cut || g_.cut == no_symbol)) {
             check_size(n, src.parameter_count());
             dst.append(src, 0, n);
             return 0;

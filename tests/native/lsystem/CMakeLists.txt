@@ -1,1 +1,6 @@
 ramus_add_test(test_word test_word.cpp)
+ramus_add_test(test_lsystem_derive test_derive.cpp)
+ramus_add_test(test_lsystem_expressions test_expressions.cpp)
+ramus_add_test(test_lsystem_stochastic test_stochastic.cpp)
+ramus_add_test(test_lsystem_errors test_errors.cpp)
+ramus_add_test(test_lsystem_limits test_limits.cpp)

@@ -1,0 +1,9 @@
+/* ABOP section 1.10.1: the parametric example whose first words the book prints */
+lsystem: 1
+derivation length: 4
+axiom: B(2)A(4,4)
+A(x,y) : y <= 3 --> A(x*2,x+y)
+A(x,y) : y > 3 --> B(x)A(x/y,0)
+B(x) : x < 1 --> C
+B(x) : x >= 1 --> B(x-1)
+endlsystem

@@ -1,4 +1,3 @@
 add_subdirectory(lsystem)
 add_subdirectory(cli)
 add_subdirectory(turtle)
-add_subdirectory(mesh)

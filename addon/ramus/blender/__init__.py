@@ -1,0 +1,44 @@
+"""Everything that imports bpy: registration of operators, panels, menus and preferences."""
+import os
+
+import bpy
+
+from . import operators, panels, preferences, presets
+
+PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+_classes = (
+    preferences.RamusPreferences,
+    panels.RamusSceneSettings,
+    operators.MESH_OT_ramus_tree_add,
+    operators.RAMUS_OT_generate,
+    operators.RAMUS_OT_text_new,
+    operators.RAMUS_OT_show_error,
+    presets.RAMUS_MT_tree_presets,
+    presets.RAMUS_MT_add_tree,
+    panels.VIEW3D_PT_ramus,
+)
+
+
+def _menu_add(self, context):
+    self.layout.menu(presets.RAMUS_MT_add_tree.bl_idname, icon='OUTLINER_OB_MESH')
+
+
+def register():
+    for cls in _classes:
+        bpy.utils.register_class(cls)
+    bpy.types.Scene.ramus = bpy.props.PointerProperty(type=panels.RamusSceneSettings)
+    bpy.types.VIEW3D_MT_mesh_add.append(_menu_add)
+    # Blender 4.2+: the built-in operator presets (PACKAGE_DIR/presets/...) join Blender's own
+    # preset menus. Older versions get them through RAMUS_MT_tree_presets.
+    if hasattr(bpy.utils, "register_preset_path"):
+        bpy.utils.register_preset_path(PACKAGE_DIR)
+
+
+def unregister():
+    if hasattr(bpy.utils, "unregister_preset_path"):
+        bpy.utils.unregister_preset_path(PACKAGE_DIR)
+    bpy.types.VIEW3D_MT_mesh_add.remove(_menu_add)
+    del bpy.types.Scene.ramus
+    for cls in reversed(_classes):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,70 @@
+"""Add-on settings -> `_ramus.grow` keywords, shared by the operator, the sidebar and the headless
+script. Conventions: steps / seed below 0 and width_scale 0 mean "the grammar's own"."""
+from . import native, species
+
+# The options the add-on exposes, with the defaults the operator uses.
+DEFAULTS = dict(species=species.DEFAULT, grammar="", steps=-1, seed=-1, resolution=8,
+                refine=False, interval=0.0, width_scale=0.0)
+LIMIT_NAMES = ("max_modules", "max_nodes", "max_steps")
+
+
+def grammar_text(grammar="", species_id=species.DEFAULT):
+    """The grammar to grow: `grammar` when it holds anything but spaces, else the species'."""
+    return grammar if grammar.strip() else species.grammar(species_id or species.DEFAULT)
+
+
+def grow_kwargs(steps=-1, seed=-1, resolution=8, refine=False, interval=0.0, width_scale=0.0,
+                limits=None, cancel=None, filename="<grammar>"):
+    kwargs = dict(resolution=int(resolution), refine=bool(refine), filename=filename)
+    if steps is not None and steps >= 0:
+        kwargs["steps"] = int(steps)
+    if seed is not None and seed >= 0:
+        kwargs["seed"] = int(seed)
+    if interval and interval > 0:
+        kwargs["interval"] = float(interval)
+    if width_scale and width_scale > 0:
+        kwargs["width_scale"] = float(width_scale)
+    for name, value in (limits or {}).items():
+        if name in LIMIT_NAMES and value and value > 0:
+            kwargs[name] = int(value)
+    if cancel is not None:
+        kwargs["cancel"] = cancel
+    return kwargs
+
+
+def grow(grammar="", species_id=species.DEFAULT, filename=None, **options):
+    """Grows a tree: the `_ramus.grow` result dict. Raises RuntimeError when the native module is
+    missing, and the module's GrammarError / LimitError / CancelledError."""
+    ramus = native.require()
+    text = grammar_text(grammar, species_id)
+    if filename is None:
+        filename = "<grammar>" if grammar.strip() else species_id + ".l"
+    return ramus.grow(text, **grow_kwargs(filename=filename, **options))
+
+
+def describe_error(exc):
+    """A one-line message for the UI and the line to put the text cursor on (0 when none)."""
+    ramus = native.load()
+    if ramus is not None and isinstance(exc, ramus.GrammarError):
+        where = "line %d" % exc.line if exc.line else "grammar"
+        if exc.column:
+            where += ", column %d" % exc.column
+        return "Grammar error at %s: %s" % (where, exc.message), exc.line
+    if ramus is not None and isinstance(exc, ramus.LimitError):
+        return "Limit reached: %s" % exc, 0
+    if ramus is not None and isinstance(exc, ramus.CancelledError):
+        return "Cancelled", 0
+    return "%s: %s" % (type(exc).__name__, exc), 0
+
+
+def stats_lines(tree):
+    """Short human lines for the sidebar: modules, triangles, milliseconds per stage."""
+    stats = tree.get("stats", {})
+    lines = ["%d modules, %d steps" % (tree.get("modules", 0), tree.get("steps", 0)),
+             "%d vertices, %d triangles" % (tree.get("vertex_count", 0),
+                                            tree.get("triangle_count", 0))]
+    ms = stats.get("ms") if isinstance(stats.get("ms"), dict) else {
+        k[:-3]: v for k, v in stats.items() if k.endswith("_ms")}
+    if ms:
+        lines.append(" ".join("%s %.1f ms" % (k, float(v)) for k, v in ms.items()))
+    return lines

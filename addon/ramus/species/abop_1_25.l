@@ -1,0 +1,15 @@
+/* Three-dimensional bush: ABOP figure 1.25. Each apex A makes three branches rolled 112.5 and
+   157.5 degrees apart (written /(112.5): "/////" would start a // comment). Stems S grow leaves
+   L, drawn as instance points (~) an artist can put leaf objects on. ! without a parameter
+   thins each new generation. */
+angle increment: 22.5
+initial line width: 1.6
+line width increment: 0.3
+width scale: 0.05
+derivation length: 6
+axiom: !(1.6)A
+A --> [&FL!A]/(112.5)[&FL!A]/(157.5)[&FL!A]
+F --> S/(112.5)F
+S --> FL
+L --> [^^~(1)]
+endlsystem

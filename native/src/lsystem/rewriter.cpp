@@ -44,6 +44,7 @@ public:
             return 0;
         }
         predict(set, src);
+        reserve(src, dst);
         if (set.has_context) compute_matches(src);
 
         const SymbolId* symbols = src.symbols().data();
@@ -102,6 +103,12 @@ public:
             i += chosen->strict.size();
         }
         poll(n >= next_poll - poll_interval ? n - (next_poll - poll_interval) : 0);
+        if (n > 0) {
+            module_growth_ = static_cast<double>(dst.size()) / static_cast<double>(n);
+            parameter_growth_ =
+                static_cast<double>(dst.parameter_count()) /
+                static_cast<double>(std::max<std::size_t>(src.parameter_count(), 1));
+        }
         return applied;
     }
 
@@ -147,6 +154,19 @@ private:
             }
         }
         check_size(lower, 0);
+    }
+
+    // Reserves the next word from the growth of the previous pass (capped by the limits), so
+    // that a growing word is not reallocated and copied several times per step.
+    void reserve(const Word& src, Word& dst) const {
+        const double modules =
+            std::min(static_cast<double>(src.size()) * module_growth_ * 1.05 + 16,
+                     static_cast<double>(limits_.max_modules) + 1);
+        const double params =
+            std::min(static_cast<double>(src.parameter_count()) * parameter_growth_ * 1.05 + 16,
+                     static_cast<double>(max_parameters_) + 1);
+        if (modules > static_cast<double>(dst.capacity()))
+            dst.reserve(static_cast<std::size_t>(modules), static_cast<std::size_t>(params));
     }
 
     // match_[i]: the partner of the bracket at i (unmatched when none); also checks the depth.
@@ -348,6 +368,7 @@ private:
     const Control& control_;
     Random& random_;
     std::uint64_t max_parameters_;
+    double module_growth_ = 1.0, parameter_growth_ = 1.0;
     std::uint32_t step_ = 0;
     const char* what_ = "step";
     std::vector<double> slots_, candidate_slots_, weights_, stack_;

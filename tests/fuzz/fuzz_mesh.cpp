@@ -1,0 +1,38 @@
+// The whole pipeline from text to mesh with small limits. Beyond not crashing, the mesh must
+// satisfy the invariants any caller relies on: indices in range and finite coordinates.
+#include "fuzz_limits.hpp"
+#include "ramus/mesh.hpp"
+#include "ramus/turtle.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    if (size < 1) return 0;
+    // The first byte picks the resolution so the fuzzer explores ring sizes too.
+    const int resolution = 3 + data[0] % 14;
+    try {
+        const auto grammar = ramus::Grammar::parse(ramus::fuzz::as_text(data + 1, size - 1),
+                                                   "fuzz.l", nullptr, ramus::fuzz::small_limits());
+        const auto options = ramus::fuzz::small_derivation(grammar);
+        const auto derivation = ramus::derive(grammar, options);
+        const auto drawn = ramus::drawn_word(grammar, derivation.word, options);
+        ramus::InterpretOptions interpret_options;
+        interpret_options.max_nodes = 4'000;
+        interpret_options.limits = options.limits;
+        const auto skeleton =
+            ramus::interpret(drawn, grammar.symbols(), grammar.turtle(), interpret_options);
+        ramus::MeshOptions mesh_options;
+        mesh_options.resolution = resolution;
+        mesh_options.max_triangles = 400'000;
+        const auto mesh = ramus::mesh_direct(skeleton, mesh_options);
+        const auto vertices = static_cast<std::int64_t>(mesh.vertex_count());
+        for (float c : mesh.positions)
+            if (!std::isfinite(c)) std::abort();
+        for (std::int32_t index : mesh.triangles)
+            if (index < 0 || index >= vertices) std::abort();
+        (void)ramus::find_collisions(skeleton);
+    } catch (const ramus::Error&) {
+    }
+    return 0;
+}

@@ -1,3 +1,4 @@
 add_subdirectory(lsystem)
 add_subdirectory(cli)
 add_subdirectory(turtle)
+add_subdirectory(mesh)

@@ -1,0 +1,89 @@
+// Stage 4 of the pipeline: the skeleton's node tree of contours -> one closed triangle mesh per
+// connected piece (Lluch et al., section 2.2, the "direct method"), its writers, its quality
+// figures and the skeleton's collision report. The algorithm and its rules for degenerate input
+// are described in docs/algorithm.md, "The direct method".
+#pragma once
+
+#include "ramus/error.hpp"
+#include "ramus/limits.hpp"
+#include "ramus/skeleton.hpp"
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace ramus {
+
+// An indexed triangle mesh with per-vertex attributes, laid out as the Blender add-on and the
+// Python module hand it on (float32 positions, int32 indices). Triangles are counter-clockwise
+// seen from outside.
+struct Mesh {
+    std::vector<float> positions;           // x, y, z per vertex
+    std::vector<std::int32_t> triangles;    // three vertex indices per triangle
+    std::vector<float> radius;              // per vertex: radius of its branch at its contour
+    std::vector<std::int32_t> branch_order; // per vertex: bracket depth of its branch
+    std::vector<float> distance;            // per vertex: path length from the piece's root
+    std::vector<NodeId> node;               // per vertex: the skeleton node its ring belongs to
+
+    std::size_t vertex_count() const noexcept { return positions.size() / 3; }
+    std::size_t triangle_count() const noexcept { return triangles.size() / 3; }
+};
+
+struct MeshOptions {
+    // Vertices of the thickest ring of each piece; thinner rings get
+    // clamp(round(resolution * sqrt(r / r_max)), 3, resolution). At least 3.
+    int resolution = 8;
+    // Refuses (LimitError) before allocating a mesh with more triangles than this.
+    std::uint64_t max_triangles = 100'000'000;
+    Control control;
+};
+
+// What the direct method did, for statistics and tests.
+struct MeshStats {
+    std::uint64_t pieces = 0;         // connected pieces meshed (one closed surface each)
+    std::uint64_t rings = 0;          // contours turned into vertex rings
+    std::uint64_t knots = 0;          // nodes with two or more children
+    std::uint64_t tips = 0;           // capped branch ends
+    std::uint64_t merged_nodes = 0;   // zero-length segments merged into their parent
+    std::uint64_t clamped_radii = 0;  // zero / negative / NaN radii replaced by the minimum
+    std::uint64_t folds = 0;          // bends over 120 degrees split by an extra ring
+    std::uint64_t shrunk_rings = 0;   // bend rings shrunk so that bands do not cross
+    std::uint64_t dropped_pieces = 0; // roots without any segment of positive length
+};
+
+// The direct method: bands between consecutive contours, the composite-contour stitch at every
+// knot, caps at tips and roots. Throws ramus::Error for non-finite positions or radii and for a
+// resolution below 3, LimitError when the mesh would exceed options.max_triangles,
+// CancelledError when options.control is cancelled.
+Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options = {},
+                 MeshStats* stats = nullptr);
+
+// Triangle quality in degrees (computed in double precision from the float positions).
+struct MeshQuality {
+    double min_angle_deg = 180.0;
+    double share_under_10_deg = 0.0; // fraction of triangles whose smallest angle is under 10°
+    std::uint64_t degenerate = 0;    // zero-area triangles
+};
+MeshQuality mesh_quality(const Mesh& mesh);
+
+// Pairs of segments whose capsules (segment + its radius) intersect although the segments are not
+// adjacent in the tree. A segment is named by the node it ends at. Two segments count as adjacent
+// when the tree path between them is no longer than the sum of their radii (they share a node, or
+// meet through a knot within their own thickness). Found with a bounding-volume hierarchy.
+struct CollisionReport {
+    std::vector<std::pair<NodeId, NodeId>> pairs; // (a, b) with a < b, sorted
+    std::size_t count() const noexcept { return pairs.size(); }
+};
+CollisionReport find_collisions(const Skeleton& skeleton);
+
+// Writers. Both are deterministic: the same mesh gives the same bytes on every platform.
+// OBJ: `v x y z` (shortest round-trip float text) and `f a b c` (1-based).
+std::string mesh_to_obj(const Mesh& mesh);
+// Binary little-endian PLY: vertex x y z radius (float), branch_order (int), distance (float);
+// face list uchar int.
+std::string mesh_to_ply(const Mesh& mesh);
+// Writes OBJ or PLY by the file's extension (.obj / .ply); throws ramus::Error on failure.
+void write_mesh(const Mesh& mesh, const std::string& path);
+
+} // namespace ramus

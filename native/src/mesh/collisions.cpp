@@ -1,0 +1,213 @@
+// Collision report on the skeleton (JUNCTIONS.md §5): pairs of non-adjacent segments whose
+// capsules intersect. No local construction can repair two limbs crossing in space, so they are
+// counted, not hidden. Candidate pairs come from a bounding-volume hierarchy over the capsules'
+// boxes (O(n log n) for trees whose limbs do not all overlap), then an exact-enough
+// segment-segment distance decides.
+#include "ramus/mesh.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace ramus {
+
+namespace {
+
+using glm::dvec3;
+
+struct Capsule {
+    dvec3 a, b;
+    double radius;
+    NodeId node; // the segment ends here
+    dvec3 lo, hi;
+};
+
+// Squared distance between segments [p1, q1] and [p2, q2] (closest points of two segments,
+// clamping the parameters to [0, 1] and handling the parallel and point cases).
+double segment_distance_squared(const dvec3& p1, const dvec3& q1, const dvec3& p2,
+                                const dvec3& q2) {
+    const dvec3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+    const double a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
+    double s = 0.0, t = 0.0;
+    constexpr double tiny = 1e-300;
+    if (a <= tiny && e <= tiny) return glm::dot(r, r);
+    if (a <= tiny) {
+        t = std::clamp(f / e, 0.0, 1.0);
+    } else {
+        const double c = glm::dot(d1, r);
+        if (e <= tiny) {
+            s = std::clamp(-c / a, 0.0, 1.0);
+        } else {
+            const double b = glm::dot(d1, d2);
+            const double denominator = a * e - b * b;
+            s = denominator > 1e-15 * a * e ? std::clamp((b * f - c * e) / denominator, 0.0, 1.0)
+                                            : 0.0;
+            t = (b * s + f) / e;
+            if (t < 0.0) {
+                t = 0.0;
+                s = std::clamp(-c / a, 0.0, 1.0);
+            } else if (t > 1.0) {
+                t = 1.0;
+                s = std::clamp((b - c) / a, 0.0, 1.0);
+            }
+        }
+    }
+    const dvec3 closest = (p1 + d1 * s) - (p2 + d2 * t);
+    return glm::dot(closest, closest);
+}
+
+struct BvhNode {
+    dvec3 lo, hi;
+    std::int32_t left = -1, right = -1; // children; -1 for a leaf
+    std::int32_t first = 0, count = 0;  // leaf range in the order array
+};
+
+class Bvh {
+public:
+    explicit Bvh(const std::vector<Capsule>& capsules) : capsules_(capsules) {
+        order_.resize(capsules.size());
+        for (std::size_t i = 0; i < order_.size(); ++i)
+            order_[i] = static_cast<std::int32_t>(i);
+        if (!order_.empty()) build(0, static_cast<std::int32_t>(order_.size()));
+    }
+
+    template <class Visit> void query(const dvec3& lo, const dvec3& hi, Visit&& visit) const {
+        if (nodes_.empty()) return;
+        std::vector<std::int32_t> stack{0};
+        while (!stack.empty()) {
+            const BvhNode& node = nodes_[static_cast<std::size_t>(stack.back())];
+            stack.pop_back();
+            if (!overlap(node.lo, node.hi, lo, hi)) continue;
+            if (node.left < 0) {
+                for (std::int32_t i = node.first; i < node.first + node.count; ++i)
+                    visit(order_[static_cast<std::size_t>(i)]);
+            } else {
+                stack.push_back(node.left);
+                stack.push_back(node.right);
+            }
+        }
+    }
+
+    static bool overlap(const dvec3& alo, const dvec3& ahi, const dvec3& blo, const dvec3& bhi) {
+        return alo.x <= bhi.x && blo.x <= ahi.x && alo.y <= bhi.y && blo.y <= ahi.y &&
+               alo.z <= bhi.z && blo.z <= ahi.z;
+    }
+
+private:
+    std::int32_t build(std::int32_t first, std::int32_t end) {
+        const auto index = static_cast<std::int32_t>(nodes_.size());
+        nodes_.emplace_back();
+        dvec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);
+        dvec3 clo = lo, chi = hi; // bounds of the boxes' centres
+        for (std::int32_t i = first; i < end; ++i) {
+            const Capsule& c =
+                capsules_[static_cast<std::size_t>(order_[static_cast<std::size_t>(i)])];
+            lo = glm::min(lo, c.lo);
+            hi = glm::max(hi, c.hi);
+            const dvec3 centre = 0.5 * (c.lo + c.hi);
+            clo = glm::min(clo, centre);
+            chi = glm::max(chi, centre);
+        }
+        nodes_[static_cast<std::size_t>(index)].lo = lo;
+        nodes_[static_cast<std::size_t>(index)].hi = hi;
+        if (end - first <= 4) {
+            nodes_[static_cast<std::size_t>(index)].first = first;
+            nodes_[static_cast<std::size_t>(index)].count = end - first;
+            return index;
+        }
+        const dvec3 extent = chi - clo;
+        const int axis =
+            extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+        const std::int32_t middle = first + (end - first) / 2;
+        std::nth_element(order_.begin() + first, order_.begin() + middle, order_.begin() + end,
+                         [&](std::int32_t x, std::int32_t y) {
+                             const Capsule& a = capsules_[static_cast<std::size_t>(x)];
+                             const Capsule& b = capsules_[static_cast<std::size_t>(y)];
+                             const double ca = a.lo[axis] + a.hi[axis],
+                                          cb = b.lo[axis] + b.hi[axis];
+                             return ca != cb ? ca < cb : x < y;
+                         });
+        const std::int32_t left = build(first, middle);
+        const std::int32_t right = build(middle, end);
+        nodes_[static_cast<std::size_t>(index)].left = left;
+        nodes_[static_cast<std::size_t>(index)].right = right;
+        return index;
+    }
+
+    const std::vector<Capsule>& capsules_;
+    std::vector<std::int32_t> order_;
+    std::vector<BvhNode> nodes_;
+};
+
+bool finite(const dvec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+} // namespace
+
+CollisionReport find_collisions(const Skeleton& skeleton) {
+    CollisionReport report;
+    const std::size_t n = skeleton.size();
+    if (skeleton.parent.size() != n || skeleton.radius.size() != n) return report;
+    auto radius_of = [&](std::size_t i) {
+        const double r = skeleton.radius[i];
+        return std::isfinite(r) && r > 0.0 ? r : 0.0;
+    };
+    std::vector<Capsule> capsules;
+    std::vector<std::int32_t> capsule_of(n, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+        const NodeId parent = skeleton.parent[i];
+        if (parent == no_node || parent < 0 || static_cast<std::size_t>(parent) >= n) continue;
+        const dvec3& a = skeleton.position[static_cast<std::size_t>(parent)];
+        const dvec3& b = skeleton.position[i];
+        if (!finite(a) || !finite(b)) continue;
+        Capsule c{a, b, radius_of(i), static_cast<NodeId>(i), {}, {}};
+        c.lo = glm::min(a, b) - dvec3(c.radius);
+        c.hi = glm::max(a, b) + dvec3(c.radius);
+        capsule_of[i] = static_cast<std::int32_t>(capsules.size());
+        capsules.push_back(c);
+    }
+    const Bvh bvh(capsules);
+
+    // Nodes reachable upwards from a segment within `budget` of path length, with that length.
+    auto reach = [&](const Capsule& c, double budget, std::vector<std::pair<NodeId, double>>& out) {
+        out.clear();
+        out.emplace_back(c.node, 0.0);
+        NodeId node = skeleton.parent[static_cast<std::size_t>(c.node)];
+        double length = 0.0;
+        for (int steps = 0; node != no_node && steps < 256; ++steps) {
+            out.emplace_back(node, length);
+            const NodeId up = skeleton.parent[static_cast<std::size_t>(node)];
+            if (up == no_node) break;
+            length += glm::distance(skeleton.position[static_cast<std::size_t>(node)],
+                                    skeleton.position[static_cast<std::size_t>(up)]);
+            if (!(length <= budget)) break;
+            node = up;
+        }
+    };
+    std::vector<std::pair<NodeId, double>> reach_a, reach_b;
+    for (std::size_t i = 0; i < capsules.size(); ++i) {
+        const Capsule& a = capsules[i];
+        bvh.query(a.lo, a.hi, [&](std::int32_t j) {
+            if (static_cast<std::size_t>(j) <= i) return;
+            const Capsule& b = capsules[static_cast<std::size_t>(j)];
+            if (!Bvh::overlap(a.lo, a.hi, b.lo, b.hi)) return;
+            const double touch = a.radius + b.radius;
+            if (segment_distance_squared(a.a, a.b, b.a, b.b) > touch * touch) return;
+            // Adjacent through the tree within their own thickness: part of a knot, not a
+            // collision.
+            reach(a, touch, reach_a);
+            reach(b, touch, reach_b);
+            for (const auto& [node_a, length_a] : reach_a)
+                for (const auto& [node_b, length_b] : reach_b)
+                    if (node_a == node_b && length_a + length_b <= touch) return;
+            report.pairs.emplace_back(std::min(a.node, b.node), std::max(a.node, b.node));
+        });
+    }
+    std::sort(report.pairs.begin(), report.pairs.end());
+    return report;
+}
+
+} // namespace ramus

@@ -1,0 +1,782 @@
+// The direct method (Lluch et al. §2.2; JUNCTIONS.md §1, §2, §5): every contour of the skeleton
+// becomes a ring of vertices; consecutive rings of a branch are joined by bands, the parent ring of
+// a knot is stitched to the composite contour of all its children's first rings, and tips and
+// roots are capped. docs/algorithm.md explains the rules; the comments here say why each step is
+// the way it is.
+#include "ramus/mesh.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <span>
+#include <string>
+
+namespace ramus {
+
+namespace {
+
+using glm::dvec3;
+
+constexpr double two_pi = 6.283185307179586476925;
+
+// A bend sharper than this (120 degrees) is split by an extra ring: a single bisector contour
+// would be an ellipse more than twice as long as wide and its band could not avoid folding.
+constexpr double fold_cos = -0.5;
+// Ring excursions along a segment may use at most this share of the segment's length, so that the
+// two contours of a band never cross inside the tube (JUNCTIONS.md §1) and keep some clearance.
+constexpr double band_clearance = 0.9;
+// Tip caps are cones of this height (relative to the tip ring's radius): a small dome.
+constexpr double tip_cap_height = 0.5;
+
+struct Ring {
+    dvec3 center{0.0};
+    dvec3 axis{0.0, 0.0, 1.0};   // the tube's direction through this contour (incoming segment)
+    dvec3 normal{0.0, 0.0, 1.0}; // the contour's plane
+    dvec3 e1{1.0, 0.0, 0.0}, e2{0.0, 1.0, 0.0}; // parallel-transported frame, e2 = axis x e1
+    dvec3 out_axis{0.0};    // direction of the band leaving this ring (zero when none)
+    double radius = 0.0;    // the branch's (cleaned) radius
+    double scale = 1.0;     // shrink factor of the crossing rule
+    std::int32_t count = 3; // vertices
+    std::int32_t first_vertex = 0;
+    NodeId node = no_node;
+    std::int32_t in_band = -1, out_band = -1;
+    bool is_root = false;
+    bool is_tip = false;
+};
+
+struct Band {
+    std::int32_t lower, upper;
+};
+
+struct Knot {
+    std::int32_t parent_ring;
+    std::int32_t first_child, child_count; // into knot_children
+};
+
+dvec3 safe_normalize(const dvec3& v, const dvec3& fallback) {
+    const double length = glm::length(v);
+    if (!(length > 1e-300) || !std::isfinite(length)) return fallback;
+    return v / length;
+}
+
+// Any unit vector perpendicular to the unit vector `axis` (deterministic).
+dvec3 any_perpendicular(const dvec3& axis) {
+    const dvec3 helper = std::abs(axis.x) < 0.9 ? dvec3(1.0, 0.0, 0.0) : dvec3(0.0, 1.0, 0.0);
+    return glm::normalize(glm::cross(axis, helper));
+}
+
+// The unit part of `v` perpendicular to the unit vector `axis`, or a fallback perpendicular.
+dvec3 perpendicular_part(const dvec3& v, const dvec3& axis) {
+    const dvec3 p = v - glm::dot(v, axis) * axis;
+    const double length = glm::length(p);
+    if (!(length > 1e-9 * std::max(1.0, glm::length(v))) || !std::isfinite(length))
+        return any_perpendicular(axis);
+    return p / length;
+}
+
+// Parallel transport of the frame vector `e1` by the minimal rotation taking `from` to `to`
+// (both unit): the rotation-minimising frame of a polyline, so that bands do not twist.
+dvec3 transport(const dvec3& e1, const dvec3& from, const dvec3& to) {
+    const double c = glm::dot(from, to);
+    dvec3 rotated = e1;
+    if (c > -1.0 + 1e-12) {
+        const dvec3 v = glm::cross(from, to);
+        rotated = e1 * c + glm::cross(v, e1) + v * (glm::dot(v, e1) / (1.0 + c));
+    }
+    // (antiparallel: a half turn about e1 itself, which leaves e1 unchanged)
+    return perpendicular_part(rotated, to);
+}
+
+// Vertex j of a ring: the point at ruling angle phi on the ring's cylinder, moved along the axis
+// into the contour plane (point = o + r(cos phi e1 + sin phi e2) + lambda H, JUNCTIONS.md §3.1).
+dvec3 ring_vertex(const Ring& ring, std::int32_t j) {
+    const double phi = two_pi * static_cast<double>(j) / static_cast<double>(ring.count);
+    const dvec3 radial = std::cos(phi) * ring.e1 + std::sin(phi) * ring.e2;
+    const double lambda = -glm::dot(radial, ring.normal) / glm::dot(ring.axis, ring.normal);
+    return ring.center + ring.radius * ring.scale * (radial + lambda * ring.axis);
+}
+
+// The excursion vector of a ring seen from a segment of direction `axis`: the contour point at
+// radial direction a lies at axial offset -dot(a, excursion) from the ring's centre.
+dvec3 excursion(const Ring& ring, const dvec3& axis) {
+    const dvec3 n = ring.normal;
+    const dvec3 tilted = ring.radius * n / glm::dot(axis, n);
+    return tilted - glm::dot(tilted, axis) * axis;
+}
+
+int ring_count_for(double radius, double piece_max_radius, int resolution) {
+    if (!(piece_max_radius > 0.0)) return resolution;
+    const double n = std::round(resolution * std::sqrt(std::min(1.0, radius / piece_max_radius)));
+    return std::clamp(static_cast<int>(n), 3, resolution);
+}
+
+class TriangleSink {
+public:
+    explicit TriangleSink(std::vector<std::int32_t>& out) : out_(out) {}
+    void add(std::int32_t a, std::int32_t b, std::int32_t c) {
+        out_.push_back(a);
+        out_.push_back(b);
+        out_.push_back(c);
+    }
+
+private:
+    std::vector<std::int32_t>& out_;
+};
+
+// A band between two rings whose frames are aligned (same ruling angle 0): both rings are walked
+// by angle, the one whose next vertex comes first advancing, so that n and m vertices give n + m
+// triangles. Lower ring edges are used forwards, upper ring edges backwards.
+void stitch_band(const Ring& lower, const Ring& upper, TriangleSink& sink) {
+    const std::int64_t n = lower.count, m = upper.count;
+    std::int64_t i = 0, j = 0;
+    auto a = [&](std::int64_t k) { return lower.first_vertex + static_cast<std::int32_t>(k % n); };
+    auto b = [&](std::int64_t k) { return upper.first_vertex + static_cast<std::int32_t>(k % m); };
+    while (i < n || j < m) {
+        // Compare the angles (i+1)/n and (j+1)/m exactly in integers.
+        const bool advance_lower = j == m || (i < n && (i + 1) * m <= (j + 1) * n);
+        if (advance_lower) {
+            sink.add(a(i), a(i + 1), b(j));
+            ++i;
+        } else {
+            sink.add(a(i), b(j + 1), b(j));
+            ++j;
+        }
+    }
+}
+
+// The composite-contour stitch of one knot (Meyers, Skinner & Sloan 1992): the children's rings
+// are joined by bridges between nearest vertices along a minimum spanning tree, walked as one
+// closed contour in which each bridge appears once in each direction, and the parent ring is
+// stitched to that contour.
+//
+// Topology: a bridge endpoint x is visited twice; the parent vertices fanned to its two visits
+// must be disjoint, otherwise an edge (x, p) would get four triangles. That holds when the parent
+// advances at least one vertex inside every sub-walk between two visits and inside its
+// complement, which is guaranteed by forcing one parent step at one free vertex of every leaf ring
+// of the spanning tree (every sub-walk contains a leaf; the walk starts in a leaf). The parent ring
+// therefore needs at least as many vertices as the tree has leaves (see knot_parent_count).
+class KnotStitcher {
+public:
+    explicit KnotStitcher(const std::vector<Ring>& rings) : rings_(rings) {}
+
+    // Builds the spanning tree of the children's rings, the composite walk and its anchors;
+    // returns the number of anchors (the least vertex count of the parent ring).
+    std::size_t plan(std::span<const std::int32_t> children, const Ring& parent) {
+        children_.assign(children.begin(), children.end());
+        const std::size_t k = children_.size();
+        child_vertices_.resize(k);
+        for (std::size_t a = 0; a < k; ++a) {
+            const Ring& r = ring(a);
+            child_vertices_[a].resize(static_cast<std::size_t>(r.count));
+            for (std::int32_t j = 0; j < r.count; ++j)
+                child_vertices_[a][static_cast<std::size_t>(j)] = ring_vertex(r, j);
+        }
+        std::vector<Edge> candidates;
+        for (std::size_t a = 0; a < k; ++a)
+            for (std::size_t b = a + 1; b < k; ++b)
+                candidates.push_back(nearest(a, b));
+        std::sort(candidates.begin(), candidates.end(), [](const Edge& x, const Edge& y) {
+            if (x.distance != y.distance) return x.distance < y.distance;
+            if (x.ring_a != y.ring_a) return x.ring_a < y.ring_a;
+            return x.ring_b < y.ring_b;
+        });
+        // Kruskal: the bridges are the shortest vertex-to-vertex links that join all rings.
+        std::vector<std::size_t> component(k);
+        std::iota(component.begin(), component.end(), std::size_t{0});
+        auto find = [&](std::size_t x) {
+            while (component[x] != x)
+                x = component[x] = component[component[x]];
+            return x;
+        };
+        edges_.clear();
+        degree_.assign(k, 0);
+        for (const Edge& e : candidates) {
+            const std::size_t ra = find(e.ring_a), rb = find(e.ring_b);
+            if (ra == rb) continue;
+            component[ra] = rb;
+            edges_.push_back(e);
+            ++degree_[e.ring_a];
+            ++degree_[e.ring_b];
+            if (edges_.size() + 1 == k) break;
+        }
+        // Walk root: the thickest leaf ring (lowest index on ties).
+        std::size_t root = k;
+        for (std::size_t a = 0; a < k; ++a)
+            if (degree_[a] <= 1 && (root == k || ring(a).radius > ring(root).radius)) root = a;
+        composite_.clear();
+        walk(root, edges_.size(), 0);
+
+        // Preferred anchors: one free vertex per leaf ring, the one farthest from the parent's
+        // axis (where a parent vertex most naturally faces it). The walk root's comes first.
+        std::map<std::pair<std::size_t, std::int32_t>, std::vector<std::size_t>> visited;
+        for (std::size_t pos = 0; pos < composite_.size(); ++pos)
+            visited[{composite_[pos].ring, composite_[pos].local}].push_back(pos);
+        anchors_.clear();
+        auto outermost_free = [&](std::size_t a) {
+            std::size_t best = composite_.size();
+            double best_radial = -1.0;
+            for (std::int32_t j = 0; j < ring(a).count; ++j) {
+                const auto& at = visited[{a, j}];
+                if (at.size() != 1) continue; // bridge endpoint
+                const dvec3 d = position(composite_[at.front()]) - parent.center;
+                const double radial = glm::length(d - glm::dot(d, parent.axis) * parent.axis);
+                if (radial > best_radial) best_radial = radial, best = at.front();
+            }
+            return best;
+        };
+        const std::size_t first = outermost_free(root);
+        std::rotate(composite_.begin(), composite_.begin() + static_cast<std::ptrdiff_t>(first),
+                    composite_.end());
+        const std::size_t size = composite_.size();
+        for (auto& [key, at] : visited)
+            for (std::size_t& pos : at)
+                pos = (pos + size - first) % size;
+        anchors_.push_back(0);
+        for (std::size_t a = 0; a < k; ++a)
+            if (a != root && degree_[a] <= 1)
+                anchors_.push_back((outermost_free(a) + size - first) % size);
+        std::sort(anchors_.begin(), anchors_.end());
+
+        // Every gap between two consecutive visits of one vertex must hold a parent step strictly
+        // inside, or the parent vertices fanned to both visits would meet (an edge with four
+        // triangles). Position 0 is a single visit, so the gaps that wrap around are stabbed by
+        // it; the others are open intervals (a, b), stabbed greedily by their right ends.
+        std::vector<std::pair<std::size_t, std::size_t>> gaps;
+        for (auto& [key, at] : visited) {
+            if (at.size() < 2) continue;
+            std::sort(at.begin(), at.end());
+            for (std::size_t i = 0; i + 1 < at.size(); ++i)
+                gaps.emplace_back(at[i], at[i + 1]);
+        }
+        std::sort(gaps.begin(), gaps.end(), [](const auto& x, const auto& y) {
+            return x.second != y.second ? x.second < y.second : x.first < y.first;
+        });
+        for (const auto& [open, close] : gaps) {
+            const auto hit = std::upper_bound(anchors_.begin(), anchors_.end(), open);
+            if (hit != anchors_.end() && *hit < close) continue;
+            anchors_.insert(std::lower_bound(anchors_.begin(), anchors_.end(), close - 1),
+                            close - 1);
+        }
+        return anchors_.size();
+    }
+
+    // Emits the knot's triangles; `parent` needs at least as many vertices as plan() returned.
+    void stitch(const Ring& parent, TriangleSink& sink) {
+        const Ring& p = parent;
+        struct Anchor {
+            std::size_t position;
+            std::int64_t desired;
+        };
+        std::vector<Anchor> anchors;
+        for (std::size_t at : anchors_) {
+            const dvec3 d = position(composite_[at]) - p.center;
+            const double angle = std::atan2(glm::dot(d, p.e2), glm::dot(d, p.e1));
+            const auto desired = static_cast<std::int64_t>(std::llround(angle / two_pi * p.count));
+            anchors.push_back({at, ((desired % p.count) + p.count) % p.count});
+        }
+
+        // Parent indices of the anchors: strictly increasing around the ring, as close to the
+        // anchors' azimuths as the room left for the remaining anchors allows.
+        const std::int64_t n = p.count;
+        const auto m = static_cast<std::int64_t>(anchors.size());
+        std::vector<std::int64_t> parent_index(anchors.size());
+        parent_index[0] = anchors[0].desired;
+        for (std::size_t r = 1; r < anchors.size(); ++r) {
+            const std::int64_t previous = parent_index[r - 1];
+            const std::int64_t wish =
+                previous + 1 + (((anchors[r].desired - previous - 1) % n) + n) % n;
+            const std::int64_t room = parent_index[0] + n - (m - static_cast<std::int64_t>(r));
+            parent_index[r] = std::min(wish, room);
+        }
+
+        const auto size = static_cast<std::int64_t>(composite_.size());
+        auto c = [&](std::int64_t pos) {
+            return vertex_of(composite_[static_cast<std::size_t>(pos % size)]);
+        };
+        auto c_position = [&](std::int64_t pos) {
+            return position(composite_[static_cast<std::size_t>(pos % size)]);
+        };
+        auto pv = [&](std::int64_t j) {
+            return p.first_vertex + static_cast<std::int32_t>(((j % n) + n) % n);
+        };
+        std::vector<double> arc;
+        for (std::size_t r = 0; r < anchors.size(); ++r) {
+            const bool last = r + 1 == anchors.size();
+            const auto k0 = static_cast<std::int64_t>(anchors[r].position);
+            const std::int64_t j0 = parent_index[r];
+            const std::int64_t k1 =
+                last ? size : static_cast<std::int64_t>(anchors[r + 1].position);
+            const std::int64_t j1 = last ? parent_index[0] + n : parent_index[r + 1];
+            // The forced parent step at the anchor.
+            sink.add(pv(j0), pv(j0 + 1), c(k0));
+            // Then the composite run [k0, k1] merged with the parent run [j0 + 1, j1] by their
+            // normalised lengths.
+            arc.assign(static_cast<std::size_t>(k1 - k0 + 1), 0.0);
+            for (std::int64_t pos = k0 + 1; pos <= k1; ++pos)
+                arc[static_cast<std::size_t>(pos - k0)] =
+                    arc[static_cast<std::size_t>(pos - k0 - 1)] +
+                    glm::distance(c_position(pos), c_position(pos - 1));
+            const double total = arc.back();
+            const std::int64_t parent_steps = j1 - (j0 + 1);
+            std::int64_t kc = k0, jp = j0 + 1;
+            while (kc < k1 || jp < j1) {
+                bool advance_parent;
+                if (kc == k1) {
+                    advance_parent = true;
+                } else if (jp == j1) {
+                    advance_parent = false;
+                } else {
+                    const double tc =
+                        total > 0.0
+                            ? arc[static_cast<std::size_t>(kc + 1 - k0)] / total
+                            : static_cast<double>(kc + 1 - k0) / static_cast<double>(k1 - k0);
+                    const double tp =
+                        static_cast<double>(jp - j0) / static_cast<double>(parent_steps);
+                    advance_parent = tp < tc;
+                }
+                if (advance_parent) {
+                    sink.add(pv(jp), pv(jp + 1), c(kc));
+                    ++jp;
+                } else {
+                    sink.add(pv(jp), c(kc + 1), c(kc));
+                    ++kc;
+                }
+            }
+        }
+    }
+
+private:
+    struct Edge {
+        double distance;
+        std::size_t ring_a, ring_b;
+        std::int32_t vertex_a, vertex_b; // local indices
+    };
+    struct Visit {
+        std::size_t ring;
+        std::int32_t local;
+    };
+
+    const Ring& ring(std::size_t a) const { return rings_[static_cast<std::size_t>(children_[a])]; }
+    std::int32_t vertex_of(const Visit& v) const { return ring(v.ring).first_vertex + v.local; }
+    const dvec3& position(const Visit& v) const {
+        return child_vertices_[v.ring][static_cast<std::size_t>(v.local)];
+    }
+
+    Edge nearest(std::size_t a, std::size_t b) const {
+        Edge best{std::numeric_limits<double>::infinity(), a, b, 0, 0};
+        const auto& va = child_vertices_[a];
+        const auto& vb = child_vertices_[b];
+        for (std::size_t i = 0; i < va.size(); ++i)
+            for (std::size_t j = 0; j < vb.size(); ++j) {
+                const double d = glm::distance(va[i], vb[j]);
+                if (d < best.distance)
+                    best = {d, a, b, static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)};
+            }
+        return best;
+    }
+
+    // Depth-first walk of ring `a`, entered at local vertex `entry` over bridge `from`
+    // (edges_.size() for the walk's root), each ring in its own vertex order. A bridge is crossed
+    // out of a vertex and back to it, so the vertex is visited once more.
+    void walk(std::size_t a, std::size_t from, std::int32_t entry) {
+        const Ring& r = ring(a);
+        for (std::int32_t i = 0; i < r.count; ++i) {
+            const std::int32_t local = (entry + i) % r.count;
+            composite_.push_back({a, local});
+            for (std::size_t e = 0; e < edges_.size(); ++e) {
+                if (e == from) continue;
+                const Edge& edge = edges_[e];
+                if (edge.ring_a == a && edge.vertex_a == local) {
+                    walk(edge.ring_b, e, edge.vertex_b);
+                    composite_.push_back({a, local});
+                } else if (edge.ring_b == a && edge.vertex_b == local) {
+                    walk(edge.ring_a, e, edge.vertex_a);
+                    composite_.push_back({a, local});
+                }
+            }
+        }
+        if (from != edges_.size()) composite_.push_back({a, entry});
+    }
+
+    const std::vector<Ring>& rings_;
+    std::vector<std::int32_t> children_;
+    std::vector<std::vector<dvec3>> child_vertices_;
+    std::vector<Edge> edges_;
+    std::vector<std::size_t> degree_;
+    std::vector<Visit> composite_;
+    std::vector<std::size_t> anchors_; // composite positions of the forced parent steps
+};
+
+} // namespace
+
+Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
+    MeshStats stats;
+    const std::size_t node_count = skeleton.size();
+    if (options.resolution < 3 || options.resolution > 4096)
+        throw Error("mesh resolution must be between 3 and 4096 (got " +
+                    std::to_string(options.resolution) + ")");
+    if (skeleton.parent.size() != node_count || skeleton.radius.size() != node_count ||
+        skeleton.heading.size() != node_count || skeleton.left.size() != node_count ||
+        skeleton.up.size() != node_count || skeleton.branch_order.size() != node_count)
+        throw Error("skeleton arrays have inconsistent sizes");
+    if (node_count > static_cast<std::size_t>(INT32_MAX / 8))
+        throw LimitError("nodes", node_count, "split the tree");
+
+    // 1. Validation and the scale of the input (all tolerances are relative to it, because the
+    //    output is float32: anything below ~1e-6 of the coordinates' size would collapse).
+    double max_coordinate = 0.0, max_radius = 0.0;
+    for (std::size_t i = 0; i < node_count; ++i) {
+        const dvec3& p = skeleton.position[i];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+            throw Error("skeleton node " + std::to_string(i) + " has a non-finite position");
+        const NodeId parent = skeleton.parent[i];
+        if (parent != no_node && (parent < 0 || static_cast<std::size_t>(parent) >= i))
+            throw Error("skeleton node " + std::to_string(i) + " has an invalid parent");
+        const double r = skeleton.radius[i];
+        if (std::isinf(r))
+            throw Error("skeleton node " + std::to_string(i) + " has an infinite radius");
+        max_coordinate = std::max({max_coordinate, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+        if (r > 0.0) max_radius = std::max(max_radius, r);
+    }
+    const double length_scale = std::max(max_coordinate + max_radius, 1e-30);
+    const double merge_length = 1e-5 * length_scale; // shorter segments are merged
+    const double radius_floor = 1e-5 * length_scale; // no ring is thinner than this
+    const double radius_fallback = std::max(radius_floor, 1e-3 * max_radius);
+
+    // 2. The cleaned tree: zero-length segments merged into their parent (their children move up
+    //    to it), radii cleaned, children in generation (= id) order.
+    std::vector<NodeId> representative(node_count), kept_parent(node_count, no_node);
+    std::vector<double> radius(node_count), distance(node_count, 0.0);
+    std::vector<std::int32_t> child_total(node_count + 1, 0);
+    for (std::size_t i = 0; i < node_count; ++i) {
+        double r = skeleton.radius[i];
+        if (!(r > 0.0)) {
+            r = radius_fallback;
+            ++stats.clamped_radii;
+        }
+        radius[i] = std::max(r, radius_floor);
+        const NodeId parent = skeleton.parent[i];
+        if (parent == no_node) {
+            representative[i] = static_cast<NodeId>(i);
+            continue;
+        }
+        const NodeId up = representative[static_cast<std::size_t>(parent)];
+        const double length =
+            glm::distance(skeleton.position[i], skeleton.position[static_cast<std::size_t>(up)]);
+        if (length <= merge_length) {
+            representative[i] = up;
+            ++stats.merged_nodes;
+            continue;
+        }
+        representative[i] = static_cast<NodeId>(i);
+        kept_parent[i] = up;
+        distance[i] = distance[static_cast<std::size_t>(up)] + length;
+        ++child_total[static_cast<std::size_t>(up) + 1];
+    }
+    std::partial_sum(child_total.begin(), child_total.end(), child_total.begin());
+    std::vector<NodeId> children(static_cast<std::size_t>(child_total.back()));
+    {
+        std::vector<std::int32_t> fill(child_total.begin(), child_total.end() - 1);
+        for (std::size_t i = 0; i < node_count; ++i)
+            if (kept_parent[i] != no_node)
+                children[static_cast<std::size_t>(
+                    fill[static_cast<std::size_t>(kept_parent[i])]++)] = static_cast<NodeId>(i);
+    }
+    auto child_count = [&](std::size_t i) { return child_total[i + 1] - child_total[i]; };
+    auto first_child = [&](std::size_t i) {
+        return children[static_cast<std::size_t>(child_total[i])];
+    };
+
+    // Piece of every node and the piece's largest radius (the resolution rule's reference).
+    std::vector<NodeId> piece(node_count, no_node);
+    std::vector<double> piece_max_radius(node_count, 0.0);
+    for (std::size_t i = 0; i < node_count; ++i) {
+        if (representative[i] != static_cast<NodeId>(i)) continue;
+        const NodeId root = kept_parent[i] == no_node
+                                ? static_cast<NodeId>(i)
+                                : piece[static_cast<std::size_t>(kept_parent[i])];
+        piece[i] = root;
+        piece_max_radius[static_cast<std::size_t>(root)] =
+            std::max(piece_max_radius[static_cast<std::size_t>(root)], radius[i]);
+    }
+
+    // 3. Rings, in node order (parents before children), with the tube direction through each,
+    //    the parallel-transported frames, and an extra ring splitting every fold.
+    std::vector<Ring> rings;
+    std::vector<Band> bands;
+    std::vector<std::int32_t> ring_of(node_count, -1);
+    rings.reserve(node_count + node_count / 8 + 1);
+    auto add_band = [&](std::int32_t lower, std::int32_t upper) {
+        const auto index = static_cast<std::int32_t>(bands.size());
+        bands.push_back({lower, upper});
+        rings[static_cast<std::size_t>(lower)].out_band = index;
+        rings[static_cast<std::size_t>(upper)].in_band = index;
+        rings[static_cast<std::size_t>(lower)].out_axis =
+            rings[static_cast<std::size_t>(upper)].axis;
+    };
+    for (std::size_t i = 0; i < node_count; ++i) {
+        if ((i & 4095) == 0 && options.control.cancelled()) throw CancelledError();
+        if (representative[i] != static_cast<NodeId>(i)) continue;
+        const NodeId parent = kept_parent[i];
+        Ring ring;
+        ring.center = skeleton.position[i];
+        ring.radius = radius[i];
+        ring.node = static_cast<NodeId>(i);
+        if (parent == no_node) {
+            if (child_count(i) == 0) {
+                ++stats.dropped_pieces; // nothing of positive length grows from this root
+                continue;
+            }
+            ++stats.pieces;
+            ring.is_root = true;
+            const dvec3 to_first = safe_normalize(
+                skeleton.position[static_cast<std::size_t>(first_child(i))] - ring.center,
+                dvec3(0.0, 0.0, 1.0));
+            ring.axis =
+                child_count(i) == 1 ? to_first : safe_normalize(skeleton.heading[i], to_first);
+            ring.e1 = perpendicular_part(skeleton.left[i], ring.axis);
+            ring.e2 = glm::cross(ring.axis, ring.e1);
+            ring.normal = ring.axis;
+            ring_of[i] = static_cast<std::int32_t>(rings.size());
+            rings.push_back(ring);
+            continue;
+        }
+        const auto parent_ring = ring_of[static_cast<std::size_t>(parent)];
+        const Ring from = rings[static_cast<std::size_t>(parent_ring)]; // a copy: rings grows
+        const bool continues_branch = child_count(static_cast<std::size_t>(parent)) == 1;
+        const dvec3 raw = glm::normalize(ring.center - from.center);
+        ring.is_tip = child_count(i) == 0;
+        std::int32_t lower = parent_ring;
+        Ring below = from;
+        if (continues_branch && !from.is_root && glm::dot(from.axis, raw) < fold_cos) {
+            // A fold: turn by a right angle first, into an extra ring offset sideways, so that
+            // both bends stay under 120 degrees ("smooth the path", JUNCTIONS.md §1).
+            ++stats.folds;
+            Ring turn;
+            const dvec3 across = raw - glm::dot(raw, from.axis) * from.axis;
+            const dvec3 side = perpendicular_part(
+                glm::length(across) > 1e-6 ? raw : skeleton.up[static_cast<std::size_t>(parent)],
+                from.axis);
+            const double segment = glm::distance(ring.center, from.center);
+            const double offset = std::min(1.5 * std::max(from.radius, ring.radius), 0.5 * segment);
+            turn.center = from.center + offset * side;
+            turn.axis = side;
+            turn.radius = ring.radius;
+            turn.node = ring.node;
+            turn.e1 = transport(from.e1, from.axis, turn.axis);
+            turn.e2 = glm::cross(turn.axis, turn.e1);
+            lower = static_cast<std::int32_t>(rings.size());
+            rings.push_back(turn);
+            add_band(parent_ring, lower);
+            below = turn;
+        }
+        ring.axis = glm::normalize(ring.center - below.center);
+        ring.e1 = transport(below.e1, below.axis, ring.axis);
+        ring.e2 = glm::cross(ring.axis, ring.e1);
+        ring_of[i] = static_cast<std::int32_t>(rings.size());
+        rings.push_back(ring);
+        if (continues_branch) add_band(lower, ring_of[i]);
+    }
+
+    // Contour planes: the bisector ("miter") of the two tube directions where a band continues
+    // through the ring, the ring's own axis at tips, knots and roots.
+    for (Ring& ring : rings) {
+        ring.normal = ring.axis;
+        if (ring.out_band >= 0 && !ring.is_root)
+            ring.normal = safe_normalize(ring.axis + ring.out_axis, ring.axis);
+    }
+
+    // 4. The crossing rule: along a band of length L the two contours' excursions may use at most
+    //    band_clearance * L, otherwise both rings are shrunk. Shrinking only ever decreases
+    //    scales, and a band once satisfied by f stays satisfied under further shrinking (the
+    //    excursion difference is convex in the two scales and the box [0, f]^2 was checked at its
+    //    corners), so the worklist terminates.
+    {
+        std::vector<std::int32_t> work(bands.size());
+        std::iota(work.begin(), work.end(), 0);
+        std::vector<char> queued(bands.size(), 1);
+        while (!work.empty()) {
+            const std::int32_t b = work.back();
+            work.pop_back();
+            queued[static_cast<std::size_t>(b)] = 0;
+            Ring& lower = rings[static_cast<std::size_t>(bands[static_cast<std::size_t>(b)].lower)];
+            Ring& upper = rings[static_cast<std::size_t>(bands[static_cast<std::size_t>(b)].upper)];
+            const dvec3 axis = upper.axis;
+            const double length = glm::distance(upper.center, lower.center);
+            const dvec3 ex_lower = excursion(lower, axis), ex_upper = excursion(upper, axis);
+            const double allowed = band_clearance * length;
+            if (glm::length(upper.scale * ex_upper - lower.scale * ex_lower) <= allowed) continue;
+            const double worst = std::max(
+                {glm::length(ex_lower), glm::length(ex_upper), glm::length(ex_upper - ex_lower)});
+            const double f = allowed / worst;
+            auto shrink = [&](Ring& ring, std::int32_t neighbour_band) {
+                const double floor = radius_floor / ring.radius;
+                const double next = std::max(std::min(ring.scale, f), std::min(floor, 1.0));
+                if (next < ring.scale) {
+                    ring.scale = next;
+                    if (neighbour_band >= 0 && !queued[static_cast<std::size_t>(neighbour_band)]) {
+                        queued[static_cast<std::size_t>(neighbour_band)] = 1;
+                        work.push_back(neighbour_band);
+                    }
+                }
+            };
+            shrink(lower, lower.in_band);
+            shrink(upper, upper.out_band);
+        }
+        for (const Ring& ring : rings)
+            stats.shrunk_rings += ring.scale < 1.0 ? 1 : 0;
+    }
+
+    // 5. Vertex counts by the resolution rule; knots and the composite contours. Knot parents
+    //    need at least one vertex per leaf of their children's spanning tree, so knots are
+    //    planned children first (descending node order) with the children's counts final.
+    for (Ring& ring : rings)
+        ring.count = ring_count_for(
+            ring.radius,
+            piece_max_radius[static_cast<std::size_t>(piece[static_cast<std::size_t>(ring.node)])],
+            options.resolution);
+    std::vector<Knot> knots;
+    std::vector<std::int32_t> knot_children;
+    for (std::size_t i = 0; i < node_count; ++i) {
+        if (ring_of[i] < 0 || child_count(i) < 2) continue;
+        Knot knot{ring_of[i], static_cast<std::int32_t>(knot_children.size()),
+                  static_cast<std::int32_t>(child_count(i))};
+        for (std::int32_t c = child_total[i]; c < child_total[i + 1]; ++c)
+            knot_children.push_back(
+                ring_of[static_cast<std::size_t>(children[static_cast<std::size_t>(c)])]);
+        knots.push_back(knot);
+    }
+    stats.knots = knots.size();
+
+    for (auto knot = knots.rbegin(); knot != knots.rend(); ++knot) {
+        if (options.control.cancelled()) throw CancelledError();
+        KnotStitcher planner(rings);
+        Ring& parent = rings[static_cast<std::size_t>(knot->parent_ring)];
+        const std::size_t leaves =
+            planner.plan(std::span<const std::int32_t>(knot_children.data() + knot->first_child,
+                                                       static_cast<std::size_t>(knot->child_count)),
+                         parent);
+        parent.count = std::max(parent.count, static_cast<std::int32_t>(leaves));
+    }
+    std::vector<dvec3> vertices;
+    {
+        std::int64_t next = 0;
+        for (Ring& ring : rings) {
+            ring.first_vertex = static_cast<std::int32_t>(std::min<std::int64_t>(next, INT32_MAX));
+            next += ring.count;
+        }
+        if (next > INT32_MAX / 2)
+            throw LimitError("max_vertices", static_cast<std::uint64_t>(next),
+                             "lower --resolution");
+        vertices.resize(static_cast<std::size_t>(next));
+        for (const Ring& ring : rings)
+            for (std::int32_t j = 0; j < ring.count; ++j)
+                vertices[static_cast<std::size_t>(ring.first_vertex + j)] = ring_vertex(ring, j);
+    }
+
+    // 6. Size check, then triangles.
+    std::uint64_t triangle_total = 0;
+    for (const Band& band : bands)
+        triangle_total +=
+            static_cast<std::uint64_t>(rings[static_cast<std::size_t>(band.lower)].count +
+                                       rings[static_cast<std::size_t>(band.upper)].count);
+    std::uint64_t caps = 0;
+    for (const Ring& ring : rings)
+        if (ring.is_root || ring.is_tip) {
+            triangle_total += static_cast<std::uint64_t>(ring.count);
+            ++caps;
+        }
+    for (const Knot& knot : knots) {
+        triangle_total +=
+            static_cast<std::uint64_t>(rings[static_cast<std::size_t>(knot.parent_ring)].count) +
+            2 * static_cast<std::uint64_t>(knot.child_count - 1);
+        for (std::int32_t c = 0; c < knot.child_count; ++c)
+            triangle_total += static_cast<std::uint64_t>(
+                rings[static_cast<std::size_t>(
+                          knot_children[static_cast<std::size_t>(knot.first_child + c)])]
+                    .count);
+    }
+    if (triangle_total > options.max_triangles)
+        throw LimitError("max_triangles", triangle_total,
+                         "raise --max-triangles or lower --resolution");
+    if (vertices.size() + caps > static_cast<std::size_t>(INT32_MAX))
+        throw LimitError("max_vertices", vertices.size() + caps, "lower --resolution");
+
+    Mesh mesh;
+    mesh.triangles.reserve(static_cast<std::size_t>(triangle_total) * 3);
+    TriangleSink sink(mesh.triangles);
+    for (const Band& band : bands)
+        stitch_band(rings[static_cast<std::size_t>(band.lower)],
+                    rings[static_cast<std::size_t>(band.upper)], sink);
+    for (std::size_t k = 0; k < knots.size(); ++k) {
+        if ((k & 1023) == 0 && options.control.cancelled()) throw CancelledError();
+        const Knot& knot = knots[k];
+        KnotStitcher stitcher(rings);
+        stitcher.plan(std::span<const std::int32_t>(knot_children.data() + knot.first_child,
+                                                    static_cast<std::size_t>(knot.child_count)),
+                      rings[static_cast<std::size_t>(knot.parent_ring)]);
+        stitcher.stitch(rings[static_cast<std::size_t>(knot.parent_ring)], sink);
+    }
+
+    // Caps: flat fans at roots (a tree stands on its base), small cones at tips.
+    const std::size_t ring_vertices = vertices.size();
+    std::vector<std::int32_t> apex_node;
+    for (std::size_t r = 0; r < rings.size(); ++r) {
+        const Ring& ring = rings[r];
+        const bool tip = ring.is_tip;
+        if (!ring.is_root && !tip) continue;
+        const auto apex = static_cast<std::int32_t>(vertices.size());
+        if (tip) {
+            vertices.push_back(ring.center + tip_cap_height * ring.radius * ring.scale * ring.axis);
+            ++stats.tips;
+        } else {
+            vertices.push_back(ring.center);
+        }
+        apex_node.push_back(ring.node);
+        for (std::int32_t j = 0; j < ring.count; ++j) {
+            const std::int32_t a = ring.first_vertex + j;
+            const std::int32_t b = ring.first_vertex + (j + 1) % ring.count;
+            if (tip)
+                sink.add(a, b, apex);
+            else
+                sink.add(b, a, apex);
+        }
+    }
+    stats.rings = rings.size();
+
+    // 7. Output arrays.
+    const std::size_t vertex_total = vertices.size();
+    mesh.positions.resize(vertex_total * 3);
+    mesh.radius.resize(vertex_total);
+    mesh.branch_order.resize(vertex_total);
+    mesh.distance.resize(vertex_total);
+    mesh.node.resize(vertex_total);
+    for (std::size_t v = 0; v < vertex_total; ++v) {
+        mesh.positions[3 * v + 0] = static_cast<float>(vertices[v].x);
+        mesh.positions[3 * v + 1] = static_cast<float>(vertices[v].y);
+        mesh.positions[3 * v + 2] = static_cast<float>(vertices[v].z);
+    }
+    auto set_attributes = [&](std::size_t v, NodeId node) {
+        const auto n = static_cast<std::size_t>(node);
+        mesh.radius[v] = static_cast<float>(radius[n]);
+        mesh.branch_order[v] =
+            static_cast<std::int32_t>(std::min<std::uint32_t>(skeleton.branch_order[n], INT32_MAX));
+        mesh.distance[v] = static_cast<float>(distance[n]);
+        mesh.node[v] = node;
+    };
+    for (const Ring& ring : rings)
+        for (std::int32_t j = 0; j < ring.count; ++j)
+            set_attributes(static_cast<std::size_t>(ring.first_vertex + j), ring.node);
+    for (std::size_t a = 0; a < apex_node.size(); ++a)
+        set_attributes(ring_vertices + a, apex_node[a]);
+
+    if (stats_out != nullptr) *stats_out = stats;
+    return mesh;
+}
+
+} // namespace ramus

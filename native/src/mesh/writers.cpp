@@ -1,0 +1,122 @@
+// OBJ and binary little-endian PLY writers. Both are byte-for-byte deterministic: numbers are
+// printed with std::to_chars (the shortest text that reads back to the same float, independent
+// of the locale) and PLY bytes are assembled explicitly in little-endian order.
+#include "ramus/mesh.hpp"
+
+#include <bit>
+#include <charconv>
+#include <cstring>
+#include <fstream>
+#include <string_view>
+
+namespace ramus {
+
+namespace {
+
+void append_float(std::string& out, float value) {
+    char buffer[32];
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+    out.append(buffer, result.ptr);
+}
+
+void append_int(std::string& out, std::int64_t value) {
+    char buffer[24];
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+    out.append(buffer, result.ptr);
+}
+
+void append_le32(std::string& out, std::uint32_t value) {
+    const char bytes[4] = {static_cast<char>(value & 0xFF), static_cast<char>((value >> 8) & 0xFF),
+                           static_cast<char>((value >> 16) & 0xFF),
+                           static_cast<char>((value >> 24) & 0xFF)};
+    out.append(bytes, 4);
+}
+
+void append_le_float(std::string& out, float value) {
+    append_le32(out, std::bit_cast<std::uint32_t>(value));
+}
+
+bool ends_with(std::string_view text, std::string_view suffix) {
+    if (text.size() < suffix.size()) return false;
+    for (std::size_t i = 0; i < suffix.size(); ++i) {
+        char c = text[text.size() - suffix.size() + i];
+        if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+        if (c != suffix[i]) return false;
+    }
+    return true;
+}
+
+} // namespace
+
+std::string mesh_to_obj(const Mesh& mesh) {
+    std::string out;
+    out.reserve(mesh.vertex_count() * 36 + mesh.triangle_count() * 24 + 64);
+    out += "# ramus direct mesh\n";
+    for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+        out += "v ";
+        append_float(out, mesh.positions[3 * v]);
+        out += ' ';
+        append_float(out, mesh.positions[3 * v + 1]);
+        out += ' ';
+        append_float(out, mesh.positions[3 * v + 2]);
+        out += '\n';
+    }
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        out += "f ";
+        append_int(out, std::int64_t{mesh.triangles[3 * t]} + 1);
+        out += ' ';
+        append_int(out, std::int64_t{mesh.triangles[3 * t + 1]} + 1);
+        out += ' ';
+        append_int(out, std::int64_t{mesh.triangles[3 * t + 2]} + 1);
+        out += '\n';
+    }
+    return out;
+}
+
+std::string mesh_to_ply(const Mesh& mesh) {
+    const std::size_t vertices = mesh.vertex_count(), triangles = mesh.triangle_count();
+    std::string out = "ply\nformat binary_little_endian 1.0\ncomment ramus direct mesh\n";
+    out += "element vertex ";
+    append_int(out, static_cast<std::int64_t>(vertices));
+    out += "\nproperty float x\nproperty float y\nproperty float z\nproperty float radius\n"
+           "property int branch_order\nproperty float distance\n";
+    out += "element face ";
+    append_int(out, static_cast<std::int64_t>(triangles));
+    out += "\nproperty list uchar int vertex_indices\nend_header\n";
+    out.reserve(out.size() + vertices * 24 + triangles * 13);
+    auto attribute = [](const auto& values, std::size_t v) {
+        return v < values.size() ? values[v]
+                                 : typename std::decay_t<decltype(values)>::value_type{};
+    };
+    for (std::size_t v = 0; v < vertices; ++v) {
+        append_le_float(out, mesh.positions[3 * v]);
+        append_le_float(out, mesh.positions[3 * v + 1]);
+        append_le_float(out, mesh.positions[3 * v + 2]);
+        append_le_float(out, attribute(mesh.radius, v));
+        append_le32(out, static_cast<std::uint32_t>(attribute(mesh.branch_order, v)));
+        append_le_float(out, attribute(mesh.distance, v));
+    }
+    for (std::size_t t = 0; t < triangles; ++t) {
+        out += static_cast<char>(3);
+        for (int k = 0; k < 3; ++k)
+            append_le32(out, static_cast<std::uint32_t>(
+                                 mesh.triangles[3 * t + static_cast<std::size_t>(k)]));
+    }
+    return out;
+}
+
+void write_mesh(const Mesh& mesh, const std::string& path) {
+    std::string bytes;
+    if (ends_with(path, ".obj"))
+        bytes = mesh_to_obj(mesh);
+    else if (ends_with(path, ".ply"))
+        bytes = mesh_to_ply(mesh);
+    else
+        throw Error(path + ": unknown mesh format (use .obj or .ply)");
+    std::ofstream out(path, std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) throw Error(path + ": cannot write file");
+}
+
+} // namespace ramus

@@ -1,0 +1,14 @@
+# Mesh stage tests. The CGAL judge is test-only (the core stays free of CGAL).
+if(NOT RAMUS_CGAL_TESTS)
+  return()
+endif()
+find_package(CGAL REQUIRED)
+add_library(ramus_mesh_check STATIC mesh_check.cpp)
+target_include_directories(ramus_mesh_check PUBLIC ${PROJECT_SOURCE_DIR}/tests/native)
+target_link_libraries(ramus_mesh_check PUBLIC CGAL::CGAL PRIVATE ramus_warnings)
+# CGAL headers are third-party code: no -Werror on what they trigger, and they are slow, so -O2.
+target_compile_options(ramus_mesh_check PRIVATE -Wno-error)
+
+ramus_add_test(test_mesh_direct test_mesh_direct.cpp LIBS ramus_mesh_check)
+ramus_add_test(test_mesh_io test_mesh_io.cpp)
+ramus_add_test(test_collisions test_collisions.cpp)

@@ -1,0 +1,250 @@
+// The quality contract of the direct method (JUNCTIONS.md) judged by the CGAL checker: one closed
+// 2-manifold sphere per root, outward, nothing degenerate, no NaN, indices in range. The direct
+// method is expected to self-intersect at knots: those counts are printed, not asserted.
+#include "mesh/mesh_check.hpp"
+#include "mesh/mesh_test_util.hpp"
+#include "ramus/mesh.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <limits>
+#include <string>
+
+namespace ramus::test {
+namespace {
+
+struct Judged {
+    Mesh mesh;
+    MeshStats stats;
+    MeshCheck check;
+};
+
+Judged judge(const Skeleton& skeleton, int resolution = 8) {
+    Judged j;
+    MeshOptions options;
+    options.resolution = resolution;
+    j.mesh = mesh_direct(skeleton, options, &j.stats);
+    j.check = check_mesh(j.mesh.positions, j.mesh.triangles);
+    return j;
+}
+
+void expect_contract(const Judged& j, std::size_t components, const std::string& what) {
+    EXPECT_TRUE(j.check.contract_ok(components)) << what << ": " << j.check.summary();
+    EXPECT_EQ(j.mesh.radius.size(), j.mesh.vertex_count());
+    EXPECT_EQ(j.mesh.branch_order.size(), j.mesh.vertex_count());
+    EXPECT_EQ(j.mesh.distance.size(), j.mesh.vertex_count());
+    EXPECT_EQ(j.mesh.node.size(), j.mesh.vertex_count());
+}
+
+TEST(MeshDirect, SingleSegmentIsAClosedTube) {
+    for (int resolution : {3, 4, 8, 16, 33}) {
+        SkeletonBuilder b;
+        const NodeId r = b.root({0, 0, 0}, 0.2);
+        b.to(r, {0, 0, 1}, 0.1);
+        const Judged j = judge(b.done(), resolution);
+        expect_contract(j, 1, "segment at resolution " + std::to_string(resolution));
+        EXPECT_EQ(j.check.self_intersections, 0);
+        EXPECT_GT(j.check.min_angle_deg, 1.0);
+        // Root ring (thickest) gets the full resolution; the band, a root fan and a tip cone.
+        EXPECT_EQ(j.stats.pieces, 1u);
+        EXPECT_EQ(j.stats.tips, 1u);
+    }
+}
+
+TEST(MeshDirect, ResolutionRuleThinsRingsBySquareRootOfRadius) {
+    SkeletonBuilder b;
+    const NodeId r = b.root({0, 0, 0}, 1.0);
+    const NodeId a = b.to(r, {0, 0, 1}, 0.25);
+    b.to(a, {0, 0, 2}, 0.0001);
+    const Skeleton s = b.done();
+    MeshOptions options;
+    options.resolution = 12;
+    const Mesh mesh = mesh_direct(s, options);
+    std::size_t per_node[3] = {0, 0, 0};
+    for (NodeId n : mesh.node)
+        ++per_node[n];
+    EXPECT_EQ(per_node[0], 12u + 1u); // ring + root fan centre
+    EXPECT_EQ(per_node[1], 6u);       // round(12 * sqrt(0.25))
+    EXPECT_EQ(per_node[2], 3u + 1u);  // the floor of 3, + tip apex
+}
+
+TEST(MeshDirect, BendsIncludingSharpOnesNeverCrossRings) {
+    int printed = 0;
+    for (double length : {0.02, 0.1, 0.3, 2.0})
+        for (double bend : {0.0, 10.0, 45.0, 90.0, 119.0, 121.0, 150.0, 170.0, 179.0, 180.0})
+            for (int resolution : {3, 8, 15}) {
+                SkeletonBuilder b;
+                const NodeId r = b.root({0, 0, 0}, 0.1);
+                const NodeId a = b.step(r, {0, 0, 1}, 1.0, 0.1);
+                const NodeId c = b.step(a, direction(bend, 0.0), length, 0.08);
+                const NodeId d = b.step(c, direction(bend, 0.0), 1.0, 0.06);
+                b.step(d, direction(bend * 0.5, 90.0), 1.0, 0.05); // and a bend out of plane
+                const Judged j = judge(b.done(), resolution);
+                const std::string what = "bend " + std::to_string(bend) + " after length " +
+                                         std::to_string(length) + " res " +
+                                         std::to_string(resolution);
+                expect_contract(j, 1, what);
+                if (bend < 120.0) {
+                    // Below the fold threshold the crossing rule keeps every band clear.
+                    EXPECT_EQ(j.check.self_intersections, 0) << what;
+                } else if (j.check.self_intersections != 0 && printed++ < 12) {
+                    std::printf("[ fold ] %s: %ld self-intersecting pairs (folds %llu)\n",
+                                what.c_str(), j.check.self_intersections,
+                                static_cast<unsigned long long>(j.stats.folds));
+                }
+            }
+}
+
+// A fork: a trunk, k children at `angle` from it (spread around it, or in one plane), each with a
+// second segment, radius ratio child / parent.
+Skeleton fork(int k, double angle, double ratio, bool coplanar, bool with_leader) {
+    SkeletonBuilder b;
+    const NodeId r = b.root({0, 0, 0}, 0.1);
+    const NodeId p = b.step(r, {0, 0, 1}, 1.0, 0.1);
+    for (int i = 0; i < k; ++i) {
+        double polar = angle, azimuth = 360.0 * i / k;
+        if (coplanar) {
+            polar = k == 1 ? angle : -angle + 2.0 * angle * i / (k - 1);
+            azimuth = 0.0;
+            if (polar < 0.0) polar = -polar, azimuth = 180.0;
+        }
+        if (with_leader && i == 0) polar = 0.0, azimuth = 0.0;
+        const glm::dvec3 d = direction(polar, azimuth);
+        const NodeId c = b.step(p, d, 0.6, 0.1 * ratio, 1);
+        b.step(c, d + glm::dvec3(0, 0, 0.3), 0.5, 0.08 * ratio, 1);
+    }
+    return b.done();
+}
+
+TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
+    long worst = 0, total = 0, meshes = 0;
+    double min_angle = 180.0;
+    std::string worst_case;
+    for (int k : {2, 3, 4, 5, 8})
+        for (double angle : {5.0, 20.0, 45.0, 90.0, 135.0, 175.0})
+            for (double ratio : {0.05, 0.3, 1.0, 1.2})
+                for (int layout = 0; layout < 3; ++layout)
+                    for (int resolution : {5, 10}) {
+                        const Judged j =
+                            judge(fork(k, angle, ratio, layout == 1, layout == 2), resolution);
+                        const std::string what =
+                            "fork k=" + std::to_string(k) + " angle " + std::to_string(angle) +
+                            " ratio " + std::to_string(ratio) + " layout " +
+                            std::to_string(layout) + " res " + std::to_string(resolution);
+                        expect_contract(j, 1, what);
+                        ++meshes;
+                        total += j.check.self_intersections;
+                        min_angle = std::min(min_angle, j.check.min_angle_deg);
+                        if (j.check.self_intersections > worst) {
+                            worst = j.check.self_intersections;
+                            worst_case = what;
+                        }
+                    }
+    std::printf("[ knots ] %ld forks: %ld self-intersecting pairs in all (expected in the direct "
+                "method), worst %ld (%s), min angle %.3f deg\n",
+                meshes, total, worst, worst_case.c_str(), min_angle);
+}
+
+TEST(MeshDirect, KnotAtARootAndNestedKnots) {
+    SkeletonBuilder b;
+    const NodeId r = b.root({0, 0, 0}, 0.2);
+    for (int i = 0; i < 3; ++i) {
+        const NodeId c = b.step(r, direction(40.0, 120.0 * i), 1.0, 0.1);
+        const NodeId d1 = b.step(c, direction(70.0, 120.0 * i - 30), 0.7, 0.05);
+        b.step(c, direction(10.0, 120.0 * i + 30), 0.7, 0.07);
+        b.step(d1, direction(90.0, 120.0 * i - 30), 0.5, 0.02);
+    }
+    const Judged j = judge(b.done());
+    expect_contract(j, 1, "root knot");
+    EXPECT_EQ(j.stats.knots, 4u);
+    std::printf("[ knots ] root + nested knots: %ld self-intersecting pairs\n",
+                j.check.self_intersections);
+}
+
+TEST(MeshDirect, ZeroLengthSegmentsAndZeroWidthsFollowTheStatedRules) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    SkeletonBuilder b;
+    const NodeId r = b.root({0, 0, 0}, 0.1);
+    const NodeId a = b.step(r, {0, 0, 1}, 1.0, 0.1);
+    const NodeId a2 = b.to(a, {0, 0, 1}, 0.1);        // zero length: merged into a
+    const NodeId c = b.step(a2, {0, 0, 1}, 1.0, 0.0); // zero width: clamped
+    const NodeId k = b.to(c, {0, 0, 2}, 0.05);        // zero length, then a fork below it
+    b.step(k, direction(30, 0), 0.5, -1.0);           // negative width
+    const NodeId z = b.to(k, {0, 0, 2}, 0.05);        // a zero-length child of the fork
+    b.step(z, direction(30, 180), 0.5, nan);          // NaN width
+    b.to(z, {0, 0, 2}, 0.05);                         // zero-length tip: vanishes
+    const Judged j = judge(b.done());
+    expect_contract(j, 1, "zero lengths and widths");
+    EXPECT_EQ(j.stats.merged_nodes, 4u);
+    EXPECT_EQ(j.stats.clamped_radii, 3u);
+    EXPECT_EQ(j.stats.knots, 1u);
+    for (float x : j.mesh.positions)
+        ASSERT_TRUE(std::isfinite(x));
+}
+
+TEST(MeshDirect, EverythingZeroStillGivesAClosedMeshOrNothing) {
+    SkeletonBuilder b;
+    const NodeId r = b.root({0, 0, 0}, 0.0);
+    const NodeId a = b.step(r, {0, 0, 1}, 1.0, 0.0);
+    b.step(a, {0, 1, 1}, 1.0, 0.0);
+    expect_contract(judge(b.done()), 1, "zero widths everywhere");
+
+    SkeletonBuilder lone;
+    const NodeId l = lone.root({0, 0, 0}, 0.1);
+    lone.to(l, {0, 0, 0}, 0.1); // only a zero-length segment: the piece is dropped
+    MeshStats stats;
+    const Mesh empty = mesh_direct(lone.done(), {}, &stats);
+    EXPECT_EQ(empty.vertex_count(), 0u);
+    EXPECT_EQ(stats.dropped_pieces, 1u);
+}
+
+TEST(MeshDirect, NonFiniteInputIsAClearError) {
+    for (double bad :
+         {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+        SkeletonBuilder b;
+        const NodeId r = b.root({0, 0, 0}, 0.1);
+        b.to(r, {0, bad, 1}, 0.1);
+        EXPECT_THROW(mesh_direct(b.done()), Error);
+        SkeletonBuilder w;
+        const NodeId q = w.root({0, 0, 0}, 0.1);
+        w.to(q, {0, 0, 1}, std::numeric_limits<double>::infinity());
+        EXPECT_THROW(mesh_direct(w.done()), Error);
+    }
+    SkeletonBuilder b;
+    b.to(b.root({0, 0, 0}, 0.1), {0, 0, 1}, 0.1);
+    MeshOptions options;
+    options.resolution = 2;
+    EXPECT_THROW(mesh_direct(b.done(), options), Error);
+    options.resolution = 8;
+    options.max_triangles = 10;
+    EXPECT_THROW(mesh_direct(b.done(), options), LimitError);
+}
+
+TEST(MeshDirect, OneComponentPerRoot) {
+    SkeletonBuilder b;
+    for (int piece = 0; piece < 4; ++piece) {
+        const glm::dvec3 base(3.0 * piece, 0, 0);
+        const NodeId r = b.root(base, 0.1);
+        NodeId at = b.step(r, {0, 0, 1}, 1.0, 0.1);
+        for (int i = 0; i < piece; ++i) {
+            b.step(at, direction(50, 90.0 * i), 0.6, 0.05);
+            at = b.step(at, direction(5.0 * i, 0), 0.5, 0.08);
+        }
+    }
+    const Judged j = judge(b.done());
+    expect_contract(j, 4, "four pieces");
+    EXPECT_EQ(j.stats.pieces, 4u);
+}
+
+TEST(MeshDirect, CancelledWorkThrows) {
+    std::atomic<bool> cancel{true};
+    SkeletonBuilder b;
+    b.to(b.root({0, 0, 0}, 0.1), {0, 0, 1}, 0.1);
+    MeshOptions options;
+    options.control.cancel = &cancel;
+    EXPECT_THROW(mesh_direct(b.done(), options), CancelledError);
+}
+
+} // namespace
+} // namespace ramus::test

@@ -1,0 +1,116 @@
+// Writers: deterministic bytes, OBJ read back, PLY layout.
+#include "mesh/mesh_test_util.hpp"
+#include "ramus/mesh.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace ramus::test {
+namespace {
+
+Skeleton small_tree() {
+    SkeletonBuilder b;
+    const NodeId r = b.root({0.25, -1.5, 0}, 0.1);
+    const NodeId a = b.step(r, {0, 0, 1}, 1.0, 0.09);
+    const NodeId c = b.step(a, direction(30, 0), 0.7, 0.05);
+    b.step(a, direction(40, 180), 0.7, 0.04);
+    b.step(c, direction(35, 10), 0.6, 0.03);
+    b.step(a, direction(3, 90), 0.8, 0.07);
+    return b.done();
+}
+
+TEST(MeshIo, SameInputGivesByteIdenticalObjAndPly) {
+    const Skeleton s = small_tree();
+    const Mesh first = mesh_direct(s), second = mesh_direct(small_tree());
+    EXPECT_EQ(mesh_to_obj(first), mesh_to_obj(second));
+    EXPECT_EQ(mesh_to_ply(first), mesh_to_ply(second));
+    EXPECT_EQ(first.positions, second.positions);
+    EXPECT_EQ(first.triangles, second.triangles);
+}
+
+TEST(MeshIo, ObjReadsBackToTheSameMesh) {
+    const Mesh mesh = mesh_direct(small_tree());
+    std::istringstream in(mesh_to_obj(mesh));
+    std::vector<float> positions;
+    std::vector<std::int32_t> triangles;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.rfind("v ", 0) == 0) {
+            float x, y, z;
+            ASSERT_EQ(std::sscanf(line.c_str(), "v %f %f %f", &x, &y, &z), 3) << line;
+            positions.insert(positions.end(), {x, y, z});
+        } else if (line.rfind("f ", 0) == 0) {
+            int a, b, c;
+            ASSERT_EQ(std::sscanf(line.c_str(), "f %d %d %d", &a, &b, &c), 3) << line;
+            triangles.insert(triangles.end(), {a - 1, b - 1, c - 1});
+        } else {
+            ASSERT_TRUE(line.empty() || line[0] == '#') << line;
+        }
+    }
+    EXPECT_EQ(positions, mesh.positions); // shortest round-trip text: exact floats
+    EXPECT_EQ(triangles, mesh.triangles);
+}
+
+TEST(MeshIo, PlyIsBinaryLittleEndianWithAttributes) {
+    const Mesh mesh = mesh_direct(small_tree());
+    const std::string ply = mesh_to_ply(mesh);
+    const std::string end = "end_header\n";
+    const auto header_end = ply.find(end);
+    ASSERT_NE(header_end, std::string::npos);
+    const std::string header = ply.substr(0, header_end + end.size());
+    EXPECT_NE(header.find("format binary_little_endian 1.0"), std::string::npos);
+    EXPECT_NE(header.find("element vertex " + std::to_string(mesh.vertex_count()) + "\n"),
+              std::string::npos);
+    EXPECT_NE(header.find("element face " + std::to_string(mesh.triangle_count()) + "\n"),
+              std::string::npos);
+    EXPECT_EQ(ply.size(), header.size() + mesh.vertex_count() * 24 + mesh.triangle_count() * 13);
+    auto le32 = [&](std::size_t at) {
+        std::uint32_t v = 0;
+        for (int k = 3; k >= 0; --k)
+            v = (v << 8) | static_cast<unsigned char>(ply[at + k]);
+        return v;
+    };
+    const std::size_t body = header.size();
+    for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+        const std::size_t at = body + 24 * v;
+        EXPECT_EQ(std::bit_cast<float>(le32(at)), mesh.positions[3 * v]);
+        EXPECT_EQ(std::bit_cast<float>(le32(at + 8)), mesh.positions[3 * v + 2]);
+        EXPECT_EQ(std::bit_cast<float>(le32(at + 12)), mesh.radius[v]);
+        EXPECT_EQ(static_cast<std::int32_t>(le32(at + 16)), mesh.branch_order[v]);
+    }
+    const std::size_t faces = body + 24 * mesh.vertex_count();
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        ASSERT_EQ(ply[faces + 13 * t], 3);
+        EXPECT_EQ(static_cast<std::int32_t>(le32(faces + 13 * t + 1 + 8)),
+                  mesh.triangles[3 * t + 2]);
+    }
+}
+
+TEST(MeshIo, WriteMeshPicksTheFormatByExtension) {
+    const Mesh mesh = mesh_direct(small_tree());
+    const std::string dir = ::testing::TempDir();
+    write_mesh(mesh, dir + "/ramus_io_test.obj");
+    write_mesh(mesh, dir + "/ramus_io_test.PLY");
+    std::ifstream obj(dir + "/ramus_io_test.obj", std::ios::binary);
+    std::stringstream text;
+    text << obj.rdbuf();
+    EXPECT_EQ(text.str(), mesh_to_obj(mesh));
+    EXPECT_THROW(write_mesh(mesh, dir + "/ramus_io_test.stl"), Error);
+    EXPECT_THROW(write_mesh(mesh, "/nonexistent-dir/x.obj"), Error);
+}
+
+TEST(MeshIo, QualityFiguresAreSane) {
+    const MeshQuality q = mesh_quality(mesh_direct(small_tree()));
+    EXPECT_GT(q.min_angle_deg, 0.0);
+    EXPECT_LE(q.min_angle_deg, 60.0);
+    EXPECT_GE(q.share_under_10_deg, 0.0);
+    EXPECT_LT(q.share_under_10_deg, 1.0);
+    EXPECT_EQ(q.degenerate, 0u);
+}
+
+} // namespace
+} // namespace ramus::test

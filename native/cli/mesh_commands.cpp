@@ -1,18 +1,161 @@
-// `ramus skeleton` and `ramus mesh`: placeholders until the turtle and mesh stages land.
+// `ramus skeleton FILE.l` (the node tree as JSON) and `ramus mesh FILE.l` (the single closed
+// mesh as OBJ or PLY), ARCHITECTURE.md "Interfaces".
 #include "arguments.hpp"
+#include "ramus/lsystem.hpp"
+#include "ramus/pipeline.hpp"
+#include "ramus/turtle.hpp"
 
+#include <fstream>
 #include <iostream>
 
 namespace ramus::cli {
 
-int run_skeleton(int, char**) {
-    std::cerr << "ramus skeleton: not built yet (the turtle stage is in progress)\n";
-    return exit_io;
+namespace {
+
+std::string read_grammar(const std::string& path) {
+    if (path != "-") return read_file(path);
+    std::string text, line;
+    while (std::getline(std::cin, line))
+        text += line + '\n';
+    return text;
 }
 
-int run_mesh(int, char**) {
-    std::cerr << "ramus mesh: not built yet (the mesh stage is in progress)\n";
-    return exit_io;
+Grammar parse_grammar(const std::string& path, const Limits& limits) {
+    std::vector<Diagnostic> warnings;
+    Grammar grammar =
+        Grammar::parse(read_grammar(path), path == "-" ? "<stdin>" : path, &warnings, limits);
+    for (const auto& w : warnings)
+        std::cerr << w.format() << '\n';
+    return grammar;
+}
+
+void add_derive_options(ArgumentParser& parser, DeriveOptions& options) {
+    parser.add({"--steps", "N", "derivation steps (overrides `derivation length:`)",
+                [&](std::string_view v) {
+                    const auto n = parse_unsigned("--steps", v);
+                    if (n > UINT32_MAX) throw UsageError("--steps: value too large");
+                    options.steps = static_cast<std::uint32_t>(n);
+                }});
+    parser.add({"--seed", "S", "seed of the random stream (overrides `seed:`)",
+                [&](std::string_view v) { options.seed = parse_unsigned("--seed", v); }});
+}
+
+void write_text(const std::string& text, const std::string& output) {
+    if (output.empty()) {
+        std::cout << text << '\n';
+        std::cout.flush();
+        if (!std::cout) throw Error("cannot write to standard output");
+        return;
+    }
+    std::ofstream out(output, std::ios::binary);
+    out << text << '\n';
+    if (!out) throw Error(output + ": cannot write file");
+}
+
+} // namespace
+
+int run_skeleton(int argc, char** argv) {
+    DeriveOptions options;
+    InterpretOptions interpret_options;
+    std::string output;
+    ArgumentParser parser("skeleton", "FILE.l [OPTIONS]",
+                          "Rewrites the L-system in FILE.l (or - for standard input), interprets\n"
+                          "the word with the turtle and prints the node tree of contours as JSON.");
+    add_derive_options(parser, options);
+    parser.add({"--width-scale", "W", "multiply every width by W (overrides `width scale:`)",
+                [&](std::string_view v) {
+                    interpret_options.width_scale = parse_double("--width-scale", v);
+                }});
+    parser.add(
+        {"--max-nodes", "N", "refuse skeletons with more than N nodes", [&](std::string_view v) {
+             interpret_options.max_nodes = parse_unsigned("--max-nodes", v);
+         }});
+    parser.add({"-o", "OUT.json", "write the JSON to OUT.json instead of standard output",
+                [&](std::string_view v) { output = v; }});
+    parser.add_limits(options.limits);
+
+    return run_guarded([&] {
+        const auto positional = parser.parse(argc, argv);
+        if (!positional) return int(exit_ok);
+        if (positional->size() != 1)
+            throw UsageError("skeleton takes exactly one grammar file (see ramus skeleton --help)");
+        options.control.cancel = &interrupt_flag();
+        const Grammar grammar = parse_grammar(positional->front(), options.limits);
+        const Derivation derivation = derive(grammar, options);
+        const Word drawn = drawn_word(grammar, derivation.word, options);
+        interpret_options.limits = options.limits;
+        interpret_options.control = options.control;
+        const Skeleton skeleton =
+            interpret(drawn, grammar.symbols(), grammar.turtle(), interpret_options);
+        write_text(skeleton_to_json(skeleton), output);
+        return int(exit_ok);
+    });
+}
+
+int run_mesh(int argc, char** argv) {
+    GrowOptions options;
+    bool stats = false;
+    std::string output;
+    ArgumentParser parser(
+        "mesh", "FILE.l [OPTIONS]",
+        "Grows the tree of FILE.l (or - for standard input) into one closed triangle mesh per\n"
+        "connected piece with the direct method (Lluch et al. 2.2) and writes it as OBJ or PLY\n"
+        "(by the extension of -o; OBJ on standard output without -o). The interval refinement\n"
+        "of knots is not built yet: --no-refine is the only mode.");
+    add_derive_options(parser, options.derive);
+    parser.add({"--resolution", "R",
+                "vertices of the thickest ring (default 8, at least 3); thinner rings get "
+                "R*sqrt(r/r_max)",
+                [&](std::string_view v) {
+                    const auto r = parse_unsigned("--resolution", v);
+                    if (r < 3 || r > 4096)
+                        throw UsageError("--resolution: must be between 3 and 4096");
+                    options.resolution = static_cast<int>(r);
+                }});
+    parser.add({"--no-refine", "", "mesh the knots directly (the only mode for now)",
+                [&](std::string_view) { options.refine = false; }});
+    parser.add({"--interval", "H", "refinement spacing (accepted; used once refinement exists)",
+                [&](std::string_view v) {
+                    const double h = parse_double("--interval", v);
+                    if (!(h > 0.0)) throw UsageError("--interval: must be positive");
+                    options.interval = h;
+                }});
+    parser.add({"--width-scale", "W", "multiply every width by W (overrides `width scale:`)",
+                [&](std::string_view v) {
+                    const double w = parse_double("--width-scale", v);
+                    if (!(w >= 0.0)) throw UsageError("--width-scale: must not be negative");
+                    options.width_scale = w;
+                }});
+    parser.add({"--max-nodes", "N", "refuse skeletons with more than N nodes",
+                [&](std::string_view v) { options.max_nodes = parse_unsigned("--max-nodes", v); }});
+    parser.add({"--max-triangles", "N", "refuse meshes with more than N triangles",
+                [&](std::string_view v) {
+                    options.max_triangles = parse_unsigned("--max-triangles", v);
+                }});
+    parser.add({"-o", "OUT", "write OUT.obj or OUT.ply instead of OBJ on standard output",
+                [&](std::string_view v) { output = v; }});
+    parser.add({"--stats", "", "print statistics as JSON on standard error",
+                [&](std::string_view) { stats = true; }});
+    parser.add_limits(options.derive.limits);
+
+    return run_guarded([&] {
+        const auto positional = parser.parse(argc, argv);
+        if (!positional) return int(exit_ok);
+        if (positional->size() != 1)
+            throw UsageError("mesh takes exactly one grammar file (see ramus mesh --help)");
+        options.derive.control.cancel = &interrupt_flag();
+        const Grammar grammar = parse_grammar(positional->front(), options.derive.limits);
+        const Tree tree = grow(grammar, options);
+        if (output.empty()) {
+            std::cout << mesh_to_obj(tree.mesh);
+            std::cout.flush();
+            if (!std::cout) throw Error("cannot write to standard output");
+        } else {
+            write_mesh(tree.mesh, output);
+        }
+        if (stats) std::cerr << stats_to_json(tree.stats) << '\n';
+        return int(exit_ok);
+    });
 }
 
 } // namespace ramus::cli

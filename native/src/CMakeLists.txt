@@ -1,1 +1,2 @@
 # Pipeline-wide sources (grow.cpp) are added here.
+target_sources(ramus_core PRIVATE pipeline.cpp)

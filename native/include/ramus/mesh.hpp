@@ -41,15 +41,16 @@ struct MeshOptions {
 
 // What the direct method did, for statistics and tests.
 struct MeshStats {
-    std::uint64_t pieces = 0;         // connected pieces meshed (one closed surface each)
-    std::uint64_t rings = 0;          // contours turned into vertex rings
-    std::uint64_t knots = 0;          // nodes with two or more children
-    std::uint64_t tips = 0;           // capped branch ends
-    std::uint64_t merged_nodes = 0;   // zero-length segments merged into their parent
-    std::uint64_t clamped_radii = 0;  // zero / negative / NaN radii replaced by the minimum
-    std::uint64_t folds = 0;          // bends over 120 degrees split by an extra ring
-    std::uint64_t shrunk_rings = 0;   // bend rings shrunk so that bands do not cross
-    std::uint64_t dropped_pieces = 0; // roots without any segment of positive length
+    std::uint64_t pieces = 0;            // connected pieces meshed (one closed surface each)
+    std::uint64_t rings = 0;             // contours turned into vertex rings
+    std::uint64_t knots = 0;             // nodes with two or more children
+    std::uint64_t tips = 0;              // capped branch ends
+    std::uint64_t merged_nodes = 0;      // zero-length segments merged into their parent
+    std::uint64_t merged_duplicates = 0; // children ending where an earlier sibling ends
+    std::uint64_t clamped_radii = 0;     // zero / negative / NaN radii replaced by the minimum
+    std::uint64_t folds = 0;             // bends over 120 degrees split by an extra ring
+    std::uint64_t shrunk_rings = 0;      // bend rings shrunk so that bands do not cross
+    std::uint64_t dropped_pieces = 0;    // roots without any segment of positive length
 };
 
 // The direct method: bands between consecutive contours, the composite-contour stitch at every

@@ -453,6 +453,8 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     std::vector<NodeId> representative(node_count), kept_parent(node_count, no_node);
     std::vector<double> radius(node_count), distance(node_count, 0.0);
     std::vector<std::int32_t> child_total(node_count + 1, 0);
+    std::vector<NodeId> first_kept_child(node_count, no_node), last_kept_child(node_count, no_node),
+        next_kept_sibling(node_count, no_node);
     for (std::size_t i = 0; i < node_count; ++i) {
         double r = skeleton.radius[i];
         if (!(r > 0.0)) {
@@ -473,6 +475,30 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
             ++stats.merged_nodes;
             continue;
         }
+        // Two children of one node ending at the same point (a duplicated branch, common in
+        // bracketed OL-systems) are one tube: merge the later into the earlier, which keeps the
+        // larger radius. Their coincident rings would otherwise be bridged by zero-length edges.
+        NodeId twin = no_node;
+        for (NodeId c = first_kept_child[static_cast<std::size_t>(up)]; c != no_node;
+             c = next_kept_sibling[static_cast<std::size_t>(c)])
+            if (glm::distance(skeleton.position[i],
+                              skeleton.position[static_cast<std::size_t>(c)]) <= merge_length) {
+                twin = c;
+                break;
+            }
+        if (twin != no_node) {
+            representative[i] = twin;
+            radius[static_cast<std::size_t>(twin)] =
+                std::max(radius[static_cast<std::size_t>(twin)], radius[i]);
+            ++stats.merged_duplicates;
+            continue;
+        }
+        if (last_kept_child[static_cast<std::size_t>(up)] == no_node)
+            first_kept_child[static_cast<std::size_t>(up)] = static_cast<NodeId>(i);
+        else
+            next_kept_sibling[static_cast<std::size_t>(
+                last_kept_child[static_cast<std::size_t>(up)])] = static_cast<NodeId>(i);
+        last_kept_child[static_cast<std::size_t>(up)] = static_cast<NodeId>(i);
         representative[i] = static_cast<NodeId>(i);
         kept_parent[i] = up;
         distance[i] = distance[static_cast<std::size_t>(up)] + length;

@@ -1,0 +1,80 @@
+// The direct method on whole trees grown from grammars (grow()), judged by the CGAL checker.
+// The file set is explicit: each file is a tree the contract must hold for.
+#include "mesh/mesh_check.hpp"
+#include "ramus/pipeline.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace ramus::test {
+namespace {
+
+std::string read(const std::string& name) {
+    std::ifstream in(std::string(RAMUS_TEST_DATA) + "/grammars/" + name, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+struct Case {
+    const char* file;
+    std::uint32_t steps;
+    double width_scale;
+};
+
+class GrammarTrees : public ::testing::TestWithParam<Case> {};
+
+TEST_P(GrammarTrees, MeetTheContractAtEveryResolution) {
+    const Case c = GetParam();
+    const std::string text = read(c.file);
+    ASSERT_FALSE(text.empty()) << c.file;
+    const Grammar grammar = Grammar::parse(text, c.file);
+    for (int resolution : {3, 5, 10}) {
+        GrowOptions options;
+        options.derive.steps = c.steps;
+        options.width_scale = c.width_scale;
+        options.resolution = resolution;
+        const Tree tree = grow(grammar, options);
+        ASSERT_GT(tree.mesh.triangle_count(), 0u);
+        const std::size_t roots = tree.skeleton.roots().size();
+        const MeshCheck check = check_mesh(tree.mesh.positions, tree.mesh.triangles);
+        EXPECT_TRUE(check.contract_ok(roots))
+            << c.file << " steps " << c.steps << " res " << resolution << ": " << check.summary();
+        std::printf("[ tree ] %s steps %u res %d: %llu triangles, %llu knots, %ld "
+                    "self-intersecting pairs, %llu skeleton collisions, min angle %.2f deg, "
+                    "%.1f%% under 10 deg\n",
+                    c.file, c.steps, resolution,
+                    static_cast<unsigned long long>(tree.stats.triangles),
+                    static_cast<unsigned long long>(tree.stats.knots), check.self_intersections,
+                    static_cast<unsigned long long>(tree.stats.collisions), check.min_angle_deg,
+                    100.0 * check.share_under_10_deg);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Abop, GrammarTrees,
+                         ::testing::Values(Case{"abop_2_6a.l", 6, 0.01},
+                                           Case{"abop_2_6a.l", 10, 0.01},
+                                           Case{"abop_2_6a.l", 10, 1.0},
+                                           Case{"stochastic_tree.l", 6, 1.0},
+                                           Case{"fig_1_24c.l", 4, 0.1}));
+
+TEST(Grow, StatsJsonHasEveryField) {
+    const Grammar grammar = Grammar::parse(read("abop_2_6a.l"), "abop_2_6a.l");
+    GrowOptions options;
+    options.derive.steps = 4;
+    const Tree tree = grow(grammar, options);
+    const std::string json = stats_to_json(tree.stats);
+    for (const char* key : {"\"modules\"", "\"nodes\"", "\"knots\"", "\"inserted_contours\"",
+                            "\"vertices\"", "\"triangles\"", "\"collisions\"", "\"derive\"",
+                            "\"interpret\"", "\"refine\"", "\"mesh\""})
+        EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+    EXPECT_EQ(tree.stats.triangles, tree.mesh.triangle_count());
+    options.refine = true;
+    EXPECT_THROW(grow(grammar, options), Error);
+}
+
+} // namespace
+} // namespace ramus::test

@@ -1,0 +1,270 @@
+"""Headless Ramus: grow one tree in Blender and write .blend / .obj / .glb / a PNG render.
+
+  blender -b --factory-startup --python scripts/grow_tree.py -- \\
+      (--preset NAME | --grammar FILE) [--steps N] [--seed S] [--resolution R] [--refine]
+      [--interval H] [--width-scale W] [--decimate RATIO] --out tree.blend [--out tree.obj ...]
+      [--render tree.png] [--samples 16] [--size 640]
+
+The add-on comes from the built zip (--addon-zip, default $RAMUS_ADDON_ZIP or build/ramus-addon.zip),
+unpacked into a temporary folder: nothing is installed into the user's Blender folders. Exit status:
+0 success, 1 input/output failure, 2 grammar error (FILE:LINE:COL: error: ...), 3 limit reached.
+"""
+import argparse
+import math
+import os
+import sys
+import tempfile
+import time
+import zipfile
+
+import bpy
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+class Failure(Exception):
+    def __init__(self, message, status=1):
+        super().__init__(message)
+        self.status = status
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="grow_tree.py", description=__doc__.split("\n\n")[0])
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--preset", help="built-in species id or name (see --list-presets)")
+    src.add_argument("--grammar", help="grammar file (cpfg syntax)")
+    p.add_argument("--list-presets", action="store_true", help="print the species and exit")
+    p.add_argument("--steps", type=int, default=None)
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--resolution", type=int, default=None)
+    p.add_argument("--refine", action="store_true")
+    p.add_argument("--interval", type=float, default=0.0)
+    p.add_argument("--width-scale", type=float, default=None)
+    p.add_argument("--decimate", type=float, default=1.0, help="ratio of a Decimate modifier")
+    p.add_argument("--no-points", action="store_true", help="no instance-points object")
+    p.add_argument("--out", action="append", default=[],
+                   help="output file: .blend, .obj or .glb (repeatable)")
+    p.add_argument("--render", help="PNG of the tree (Cycles, CPU)")
+    p.add_argument("--samples", type=int, default=16)
+    p.add_argument("--size", type=int, default=640, help="render width and height in pixels")
+    p.add_argument("--addon-zip", default=os.environ.get(
+        "RAMUS_ADDON_ZIP", os.path.join(ROOT, "build", "ramus-addon.zip")))
+    args = p.parse_args(argv)
+    if not args.list_presets:
+        if not (args.preset or args.grammar):
+            p.error("give --preset NAME or --grammar FILE")
+        if not (args.out or args.render):
+            p.error("give --out FILE and/or --render FILE.png")
+        for out in args.out:
+            if os.path.splitext(out)[1].lower() not in (".blend", ".obj", ".glb"):
+                p.error("--out %s: use .blend, .obj or .glb" % out)
+    return args
+
+
+def load_addon(zip_path):
+    """Imports the add-on package from the zip (unpacked into a temp dir) and registers it."""
+    if not os.path.isfile(zip_path):
+        raise Failure("add-on zip not found: %s (build it with scripts/build, or pass "
+                      "--addon-zip)" % zip_path)
+    where = tempfile.mkdtemp(prefix="ramus-addon-")
+    with zipfile.ZipFile(zip_path) as z:
+        z.extractall(where)
+    sys.path.insert(0, where)
+    import ramus
+    ramus.register()
+    from ramus.core import native
+    if native.error() is not None:
+        raise Failure(native.error())
+    return ramus
+
+
+def find_species(name):
+    from ramus.core import species
+    key = name.lower().replace(" ", "_").replace(",", "")
+    for s in species.SPECIES:
+        if key in (s.id, s.label.lower().replace(" ", "_").replace(",", "")):
+            return s
+    raise Failure("unknown preset %r; known: %s" % (name, ", ".join(s.id for s in species.SPECIES)))
+
+
+def grow(args):
+    from ramus.blender import operators
+    from ramus.core import native, settings
+    ramus_module = native.require()
+    options = dict(steps=-1 if args.steps is None else args.steps,
+                   seed=-1 if args.seed is None else args.seed,
+                   resolution=args.resolution or 8, refine=args.refine,
+                   interval=args.interval, width_scale=args.width_scale or 0.0)
+    if args.grammar:
+        try:
+            with open(args.grammar, encoding="utf-8") as f:
+                text = f.read()
+        except OSError as e:
+            raise Failure("cannot read %s: %s" % (args.grammar, e))
+        name, species_id, filename = os.path.splitext(os.path.basename(args.grammar))[0], "", args.grammar
+    else:
+        s = find_species(args.preset)
+        text, name, species_id, filename = "", s.label, s.id, s.id + ".l"
+        options["resolution"] = args.resolution or s.resolution
+    start = time.monotonic()
+    try:
+        tree = settings.grow(text, species_id or None, filename=filename, **options)
+    except ramus_module.GrammarError as e:
+        raise Failure(str(e), 2)
+    except ramus_module.LimitError as e:
+        raise Failure("limit reached: %s" % e, 3)
+    for w in tree["warnings"]:
+        print(w, file=sys.stderr)
+    context = bpy.context
+    obj = operators.build_object(context, tree, name, smooth=True, decimate=args.decimate,
+                                 points=not args.no_points)
+    obj["ramus_tree"] = dict(species=species_id, grammar_source=filename, **options)
+    print("ramus: %s in %.2f s: %s" % (name, time.monotonic() - start,
+                                       "; ".join(settings.stats_lines(tree))))
+    return obj
+
+
+def bark_material():
+    mat = bpy.data.materials.new("Bark")
+    mat.use_nodes = True
+    bsdf = mat.node_tree.nodes.get("Principled BSDF")
+    if bsdf is not None:
+        bsdf.inputs["Base Color"].default_value = (0.32, 0.2, 0.11, 1.0)
+        bsdf.inputs["Roughness"].default_value = 0.8
+    return mat
+
+
+def frame_and_render(obj, path, samples, size):
+    scene = bpy.context.scene
+    from mathutils import Vector
+    corners = [obj.matrix_world @ Vector(c) for c in obj.bound_box]
+    lo = Vector([min(c[i] for c in corners) for i in range(3)])
+    hi = Vector([max(c[i] for c in corners) for i in range(3)])
+    center, extent = (lo + hi) / 2, hi - lo
+    radius = max(extent.length / 2, 1e-3)
+    cam_data = bpy.data.cameras.new("Camera")
+    cam_data.lens = 50
+    fov = cam_data.angle
+    distance = radius / math.tan(fov / 2) * 1.1
+    # From the front (-Y), a little above: ABOP's drawings are front views (GRAMMAR.md).
+    direction = Vector((0.0, -1.0, 0.25)).normalized()
+    cam = bpy.data.objects.new("Camera", cam_data)
+    scene.collection.objects.link(cam)
+    cam.location = center + direction * distance
+    cam.rotation_euler = (center - cam.location).to_track_quat('-Z', 'Y').to_euler()
+    cam_data.clip_end = distance + 4 * radius
+    cam_data.clip_start = max(distance - 4 * radius, distance * 1e-3)
+    scene.camera = cam
+    sun_data = bpy.data.lights.new("Sun", 'SUN')
+    sun_data.energy = 3.0
+    sun = bpy.data.objects.new("Sun", sun_data)
+    sun.rotation_euler = (math.radians(50), 0.0, math.radians(-30))
+    scene.collection.objects.link(sun)
+    world = scene.world or bpy.data.worlds.new("World")
+    scene.world = world
+    world.use_nodes = True
+    background = world.node_tree.nodes.get("Background")
+    if background is not None:
+        background.inputs["Color"].default_value = (0.75, 0.8, 0.85, 1.0)
+        background.inputs["Strength"].default_value = 0.6
+    scene.render.engine = 'CYCLES'
+    scene.cycles.device = 'CPU'
+    scene.cycles.samples = samples
+    scene.cycles.use_denoising = False
+    scene.render.resolution_x = scene.render.resolution_y = size
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = 'PNG'
+    scene.render.filepath = os.path.abspath(path)
+    bpy.ops.render.render(write_still=True)
+    if not os.path.isfile(scene.render.filepath):
+        raise Failure("render did not write %s" % path)
+
+
+def export(obj, path):
+    path = os.path.abspath(path)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    ext = os.path.splitext(path)[1].lower()
+    for other in bpy.context.view_layer.objects:
+        other.select_set(other == obj or other.parent == obj)
+    bpy.context.view_layer.objects.active = obj
+    if ext == ".blend":
+        bpy.ops.wm.save_as_mainfile(filepath=path, check_existing=False)
+    elif ext == ".obj":
+        if hasattr(bpy.ops.wm, "obj_export"):
+            bpy.ops.wm.obj_export(filepath=path, export_selected_objects=True,
+                                  apply_modifiers=True, export_materials=False)
+        else:
+            bpy.ops.export_scene.obj(filepath=path, use_selection=True, use_materials=False)
+    elif ext == ".glb":
+        try:
+            import numpy  # noqa: F401  Blender's glTF exporter needs it; Debian's Blender lacks it
+            bpy.ops.export_scene.gltf(filepath=path, export_format='GLB', use_selection=True)
+        except ImportError:
+            write_own_glb(obj, path)
+    if not os.path.isfile(path):
+        raise Failure("export did not write %s" % path)
+    print("ramus: wrote %s" % path)
+
+
+def write_own_glb(obj, path):
+    from array import array
+    from ramus.core import gltf
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()  # with the Decimate modifier, as the glTF exporter would
+    try:
+        mesh.calc_loop_triangles()
+        positions = array('f', [0.0]) * (3 * len(mesh.vertices))
+        mesh.vertices.foreach_get("co", positions)
+        triangles = array('i', [0]) * (3 * len(mesh.loop_triangles))
+        mesh.loop_triangles.foreach_get("vertices", triangles)
+        attributes = {}
+        for name in ("radius", "distance"):
+            attr = mesh.attributes.get(name)
+            if attr is not None and attr.domain == 'POINT':
+                values = array('f', [0.0]) * len(attr.data)
+                attr.data.foreach_get("value", values)
+                attributes[name] = values
+        gltf.write_glb(path, positions, triangles, attributes)
+    finally:
+        evaluated.to_mesh_clear()
+
+
+def main(argv):
+    args = parse_args(argv)
+    load_addon(os.path.abspath(args.addon_zip))
+    if args.list_presets:
+        from ramus.core import species
+        for s in species.SPECIES:
+            print("%-16s %-24s %s" % (s.id, s.label, s.description))
+        return 0
+    for obj in list(bpy.data.objects):  # factory startup's cube, camera and light
+        bpy.data.objects.remove(obj)
+    obj = grow(args)
+    obj.data.materials.append(bark_material())
+    for out in [o for o in args.out if not o.lower().endswith(".blend")]:
+        export(obj, out)
+    if args.render:
+        frame_and_render(obj, args.render, args.samples, args.size)
+        print("ramus: rendered %s" % os.path.abspath(args.render))
+    for out in [o for o in args.out if o.lower().endswith(".blend")]:
+        export(obj, out)  # last, so the file holds the camera and light too
+    return 0
+
+
+if __name__ == "__main__":
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    try:
+        status = main(argv)
+    except Failure as e:
+        print("grow_tree: error: %s" % e, file=sys.stderr)
+        status = e.status
+    except SystemExit as e:  # argparse
+        status = e.code if isinstance(e.code, int) else 1
+    except Exception as e:
+        import traceback
+        traceback.print_exc()
+        status = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)

@@ -1,0 +1,317 @@
+"""In-Blender tests of the add-on, installed from the built zip as a user would.
+
+blender -b --factory-startup --python-exit-code 1 --python tests/blender/test_addon.py -- ZIP
+with BLENDER_USER_SCRIPTS / BLENDER_USER_CONFIG pointing at a scratch folder (CTest sets them),
+so nothing is written into the real user folder.
+"""
+import os
+import shutil
+import sys
+import tempfile
+import unittest
+import zipfile
+from array import array
+
+import bmesh
+import bpy
+
+ARGS = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+ZIP = os.path.abspath(ARGS[0]) if ARGS else ""
+USER = os.environ.get("BLENDER_USER_SCRIPTS", "")
+
+BROKEN = "axiom: F\n\nF --> F(1,\nendlsystem\n"  # error on line 3
+EXPLODING = "axiom: F\nF --> FF\nendlsystem\n"
+
+
+def counts():
+    return len(bpy.data.objects), len(bpy.data.meshes)
+
+
+def coords(mesh):
+    out = array('f', [0.0]) * (3 * len(mesh.vertices))
+    mesh.vertices.foreach_get("co", out)
+    return out
+
+
+def check_closed_manifold(test, mesh):
+    bm = bmesh.new()
+    try:
+        bm.from_mesh(mesh)
+        test.assertGreater(len(bm.faces), 0)
+        boundary = sum(1 for e in bm.edges if e.is_boundary)
+        nonmanifold_edges = sum(1 for e in bm.edges if not e.is_manifold)
+        nonmanifold_verts = sum(1 for v in bm.verts if not v.is_manifold)
+        test.assertEqual(boundary, 0, "boundary edges: the mesh is not closed")
+        test.assertEqual(nonmanifold_edges, 0, "non-manifold edges")
+        test.assertEqual(nonmanifold_verts, 0, "non-manifold vertices")
+        test.assertTrue(all(len(f.verts) == 3 for f in bm.faces))
+        test.assertTrue(all(f.calc_area() > 0.0 for f in bm.faces[:1000]))
+    finally:
+        bm.free()
+
+
+def new_tree(**props):
+    before = set(bpy.data.objects)
+    bpy.ops.mesh.ramus_tree_add(**props)
+    made = [o for o in bpy.data.objects if o not in before and o.type == 'MESH' and
+            "ramus_tree" in o]
+    assert len(made) == 1, made
+    return made[0]
+
+
+def clear_scene():
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    for mesh in list(bpy.data.meshes):
+        bpy.data.meshes.remove(mesh)
+    for text in list(bpy.data.texts):
+        bpy.data.texts.remove(text)
+
+
+def install(zip_path):
+    bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
+    bpy.ops.preferences.addon_enable(module="ramus")
+
+
+class InstalledAddonTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        if not os.path.isfile(ZIP):
+            raise unittest.SkipTest("no add-on zip given after --")
+        if not USER or not os.path.isdir(os.path.dirname(USER)):
+            raise unittest.SkipTest("BLENDER_USER_SCRIPTS must point at a scratch folder")
+        install(ZIP)
+        import ramus
+        cls.ramus = ramus
+        # It is the zip's copy in the scratch folder that runs, never a source tree.
+        assert os.path.realpath(ramus.__file__).startswith(os.path.realpath(USER)), ramus.__file__
+
+    def setUp(self):
+        clear_scene()
+
+    def test_module_loaded_from_zip(self):
+        from ramus.core import native
+        self.assertIsNone(native.error())
+        self.assertTrue(native.load().__file__.endswith("_ramus.abi3.so"))
+
+    def test_register_unregister_twice(self):
+        for _ in range(2):
+            bpy.ops.preferences.addon_disable(module="ramus")
+            self.assertFalse(hasattr(bpy.types, "VIEW3D_PT_ramus"))
+            self.assertFalse(hasattr(bpy.types.Scene, "ramus"))
+            bpy.ops.preferences.addon_enable(module="ramus")
+            self.assertTrue(hasattr(bpy.types, "VIEW3D_PT_ramus"))
+            self.assertTrue(hasattr(bpy.ops.mesh, "ramus_tree_add"))
+        rna = bpy.ops.mesh.ramus_tree_add.get_rna_type()
+        for name in ("grammar", "steps", "seed", "resolution", "refine", "interval",
+                     "width_scale", "decimate_ratio", "smooth"):
+            self.assertIn(name, rna.properties.keys())
+
+    def test_every_species_is_closed_and_manifold(self):
+        from ramus.core import species
+        for s in species.SPECIES:
+            with self.subTest(species=s.id):
+                obj = new_tree(species=s.id, steps=min(s.steps, 6), resolution=s.resolution,
+                               width_scale=s.width_scale)
+                check_closed_manifold(self, obj.data)
+                mesh = obj.data
+                for name, kind in (("radius", 'FLOAT'), ("distance", 'FLOAT'),
+                                   ("branch_order", 'INT')):
+                    attr = mesh.attributes[name]
+                    self.assertEqual((attr.domain, attr.data_type), ('POINT', kind))
+                    self.assertEqual(len(attr.data), len(mesh.vertices))
+
+    def test_instance_points_object(self):
+        obj = new_tree(species="abop_1_25", steps=4)
+        children = [c for c in obj.children if c.get("ramus_points_of") == obj.name]
+        self.assertEqual(len(children), 1)
+        points = children[0].data
+        self.assertGreater(len(points.vertices), 0)
+        self.assertEqual(len(points.polygons), 0)
+        self.assertIn("heading", points.attributes)
+
+    def test_decimate_modifier_not_applied(self):
+        full = new_tree(species="abop_2_6a", steps=7)
+        obj = new_tree(species="abop_2_6a", steps=7, decimate_ratio=0.25)
+        mods = [m for m in obj.modifiers if m.type == 'DECIMATE']
+        self.assertEqual(len(mods), 1)
+        self.assertAlmostEqual(mods[0].ratio, 0.25, places=5)
+        self.assertEqual(len(obj.data.polygons), len(full.data.polygons))  # full mesh kept
+        self.assertFalse([m for m in full.modifiers if m.type == 'DECIMATE'])
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        evaluated = obj.evaluated_get(depsgraph).to_mesh()
+        try:
+            ratio = len(evaluated.polygons) / len(obj.data.polygons)
+        finally:
+            obj.evaluated_get(depsgraph).to_mesh_clear()
+        self.assertLess(ratio, 0.4)
+        self.assertGreater(ratio, 0.1)
+
+    def test_broken_grammar_names_line_and_leaves_nothing(self):
+        before = counts()
+        with self.assertRaises(RuntimeError) as cm:
+            bpy.ops.mesh.ramus_tree_add(grammar=BROKEN)
+        self.assertIn("line 3", str(cm.exception))
+        self.assertEqual(counts(), before)
+
+    def test_exploding_grammar_is_a_limit_error(self):
+        before = counts()
+        with self.assertRaises(RuntimeError) as cm:
+            bpy.ops.mesh.ramus_tree_add(grammar=EXPLODING, steps=60)
+        self.assertIn("Limit", str(cm.exception))
+        self.assertEqual(counts(), before)
+
+    def test_limit_from_preferences(self):
+        prefs = bpy.context.preferences.addons["ramus"].preferences
+        old = prefs.max_modules
+        prefs.max_modules = 1000
+        try:
+            with self.assertRaises(RuntimeError):
+                bpy.ops.mesh.ramus_tree_add(grammar=EXPLODING, steps=12)
+        finally:
+            prefs.max_modules = old
+        new_tree(grammar=EXPLODING, steps=12)
+
+    def test_deterministic(self):
+        a = new_tree(species="stochastic_tree", steps=6, seed=4)
+        b = new_tree(species="stochastic_tree", steps=6, seed=4)
+        c = new_tree(species="stochastic_tree", steps=6, seed=5)
+        self.assertEqual(coords(a.data).tobytes(), coords(b.data).tobytes())
+        self.assertNotEqual(coords(a.data).tobytes(), coords(c.data).tobytes())
+
+    def test_sidebar_update_in_place_keeps_object_state(self):
+        scene = bpy.context.scene
+        scene.ramus.species = "abop_2_6a"
+        scene.ramus.steps = 4
+        bpy.ops.ramus.generate(update=False)
+        obj = bpy.context.active_object
+        self.assertIn("ramus_tree", obj)
+        obj.location = (1.0, 2.0, 3.0)
+        material = bpy.data.materials.new("Bark")
+        obj.data.materials.append(material)
+        obj.modifiers.new("Sub", 'SUBSURF')
+        data, vertices = obj.data, len(obj.data.vertices)
+        scene.ramus.steps = 6
+        scene.ramus.decimate_ratio = 0.5
+        bpy.ops.ramus.generate(update=True)
+        self.assertIs(bpy.context.active_object, obj)
+        self.assertEqual(obj.data, data)
+        self.assertGreater(len(obj.data.vertices), vertices)
+        self.assertEqual(tuple(obj.location), (1.0, 2.0, 3.0))
+        self.assertEqual(obj.data.materials[0], material)
+        self.assertEqual([m.type for m in obj.modifiers], ['SUBSURF', 'DECIMATE'])
+        check_closed_manifold(self, obj.data)
+
+    def test_sidebar_error_jumps_text_cursor(self):
+        scene = bpy.context.scene
+        bpy.ops.ramus.text_new(species="abop_2_7")
+        text = scene.ramus.text
+        self.assertIn("Sympodial", text.as_string())
+        text.from_string("axiom: A\nA --> F(\nendlsystem\n")
+        before = counts()
+        with self.assertRaises(RuntimeError) as cm:
+            bpy.ops.ramus.generate(update=False)
+        self.assertIn("line 2", str(cm.exception))
+        self.assertEqual(counts(), before)
+        self.assertEqual(scene.ramus.error_line, 2)
+        self.assertEqual(text.current_line_index, 1)
+        text.from_string("axiom: F\nF --> F[+F]F\nendlsystem\n")
+        bpy.ops.ramus.generate(update=False)
+        self.assertEqual(scene.ramus.error, "")
+        self.assertIn("triangles", scene.ramus.stats)
+
+    def test_preset_save_and_load_round_trip(self):
+        from ramus.blender import presets
+        builtin = sorted(os.listdir(presets.BUILTIN_DIR))
+        self.assertGreaterEqual(len(builtin), 8)
+        new_tree(species="abop_2_7", steps=5, seed=9, resolution=5, decimate_ratio=0.5)
+        # Save with Blender's own preset writer (AddPresetOperator, the redo panel's "+"). In -b
+        # there is no active operator to read, so its `op` is the last call's properties.
+        from bl_operators.presets import AddPresetOperator
+        bpy.app.driver_namespace["ramus_test_op"] = dict(
+            species="abop_2_7", grammar="", steps=5, seed=9, resolution=5, refine=False,
+            interval=0.0, width_scale=0.02, decimate_ratio=0.5, smooth=True, points=True,
+            align='WORLD', location=(0.0, 0.0, 0.0), rotation=(0.0, 0.0, 0.0))
+
+        class TEST_OT_save_preset(AddPresetOperator):
+            bl_idname = "test.ramus_save_preset"
+            preset_defines = ["import types", "op = types.SimpleNamespace("
+                              "**bpy.app.driver_namespace['ramus_test_op'])"]
+
+        bpy.utils.register_class(TEST_OT_save_preset)
+        try:
+            bpy.ops.test.ramus_save_preset(name="My Tree", operator="MESH_OT_ramus_tree_add")
+        finally:
+            bpy.utils.unregister_class(TEST_OT_save_preset)
+        saved = [p for p in presets.preset_dirs()[1:]
+                 if os.path.isfile(os.path.join(p, "My_Tree.py"))]
+        self.assertEqual(len(saved), 1, presets.preset_dirs())
+        path = os.path.join(saved[0], "My_Tree.py")
+        self.assertTrue(os.path.realpath(path).startswith(os.path.realpath(USER)), path)
+        # Load: run the preset against a fresh operator's properties, as script.execute_preset does.
+        values = _run_preset(path)
+        self.assertEqual((values["species"], values["steps"], values["seed"], values["resolution"]),
+                         ("abop_2_7", 5, 9, 5))
+        self.assertAlmostEqual(values["decimate_ratio"], 0.5, places=5)
+        obj = new_tree(**{k: values[k] for k in ("species", "steps", "seed", "resolution",
+                                                  "decimate_ratio", "width_scale")})
+        self.assertEqual(obj.modifiers[0].ratio, 0.5)
+        for name in builtin:  # every built-in preset names a real species and runs
+            values = _run_preset(os.path.join(presets.BUILTIN_DIR, name))
+            self.assertIn(values["species"], [s[0] for s in
+                                              bpy.ops.mesh.ramus_tree_add.get_rna_type()
+                                              .properties["species"].enum_items.items()])
+
+
+def _run_preset(path):
+    """The values a preset file assigns to `op` (its `op.NAME = VALUE` lines, run against a
+    recorder as script.execute_preset runs them against the active operator)."""
+    class Recorder:
+        pass
+
+    recorder = Recorder()
+    with open(path) as f:
+        lines = [line for line in f if line.startswith("op.")]
+    self_check = len(lines)
+    exec(compile("".join(lines), path, "exec"), {"op": recorder})
+    assert self_check == len(vars(recorder)), path
+    return vars(recorder)
+
+
+class BrokenModuleTest(unittest.TestCase):
+    """An add-on whose binary is missing enables without a traceback and says what to do."""
+
+    def test_missing_binary_is_reported(self):
+        if not os.path.isfile(ZIP):
+            self.skipTest("no zip")
+        scratch = tempfile.mkdtemp()
+        broken = os.path.join(scratch, "ramus-addon.zip")
+        with zipfile.ZipFile(ZIP) as src, zipfile.ZipFile(broken, "w") as dst:
+            for item in src.infolist():
+                if not item.filename.endswith(".so"):
+                    dst.writestr(item, src.read(item))
+        try:
+            bpy.ops.preferences.addon_disable(module="ramus")
+            for name in [m for m in sys.modules if m == "ramus" or m.startswith("ramus.")]:
+                del sys.modules[name]
+            install(broken)
+            import ramus.core.native as native
+            self.assertIsNotNone(native.error())
+            self.assertIn("What to do", native.error())
+            self.assertIn("ramus", bpy.context.preferences.addons.keys())
+            before = counts()
+            with self.assertRaises(RuntimeError) as cm:
+                bpy.ops.mesh.ramus_tree_add()
+            self.assertIn("native module", str(cm.exception))
+            self.assertEqual(counts(), before)
+        finally:
+            bpy.ops.preferences.addon_disable(module="ramus")
+            for name in [m for m in sys.modules if m == "ramus" or m.startswith("ramus.")]:
+                del sys.modules[name]
+            install(ZIP)
+            shutil.rmtree(scratch)
+
+
+if __name__ == "__main__":
+    result = unittest.main(argv=[sys.argv[0], "-v"], exit=False).result
+    sys.exit(0 if result.wasSuccessful() else 1)

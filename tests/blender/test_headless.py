@@ -1,0 +1,89 @@
+"""Runs scripts/grow_tree.py in fresh `blender -b` processes and checks what it writes.
+
+blender -b --factory-startup --python-exit-code 1 --python tests/blender/test_headless.py -- \
+    scripts/grow_tree.py build/ramus-addon.zip OUT_DIR
+"""
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import unittest
+
+import bpy
+
+SCRIPT, ZIP, OUT = (sys.argv[sys.argv.index("--") + 1:] + ["", "", ""])[:3]
+
+
+def grow(*args):
+    cmd = [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",
+           "--python", SCRIPT, "--", "--addon-zip", ZIP] + list(args)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+
+
+@unittest.skipUnless(os.path.isfile(SCRIPT) and os.path.isfile(ZIP), "script or zip missing")
+class HeadlessTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        shutil.rmtree(OUT, ignore_errors=True)
+        os.makedirs(OUT)
+
+    def test_default_tree_to_blend_obj_glb_png(self):
+        paths = {ext: os.path.join(OUT, "tree." + ext) for ext in ("blend", "obj", "glb", "png")}
+        r = grow("--preset", "abop_2_6a", "--steps", "7", "--out", paths["blend"],
+                 "--out", paths["obj"], "--out", paths["glb"], "--render", paths["png"],
+                 "--samples", "4", "--size", "160")
+        self.assertEqual(r.returncode, 0, r.stderr[-3000:])
+        with open(paths["png"], "rb") as f:
+            self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+        image = bpy.data.images.load(paths["png"])
+        try:
+            self.assertEqual(tuple(image.size), (160, 160))
+            pixels = list(image.pixels)
+            grey = [round(sum(pixels[i:i + 3]), 2) for i in range(0, len(pixels), 4)]
+            self.assertGreater(len(set(grey)), 20, "the render is flat: no tree in view")
+        finally:
+            bpy.data.images.remove(image)
+        with open(paths["obj"]) as f:
+            lines = f.read().splitlines()
+        vertices = sum(1 for l in lines if l.startswith("v "))
+        faces = sum(1 for l in lines if l.startswith("f "))
+        self.assertGreater(vertices, 100)
+        self.assertGreater(faces, vertices)
+        with open(paths["glb"], "rb") as f:
+            magic, version, length = struct.unpack("<III", f.read(12))
+        self.assertEqual((magic, version, length), (0x46546C67, 2, os.path.getsize(paths["glb"])))
+        bpy.ops.wm.open_mainfile(filepath=paths["blend"])
+        trees = [o for o in bpy.data.objects if "ramus_tree" in o]
+        self.assertEqual(len(trees), 1)
+        self.assertEqual(len(trees[0].data.polygons), faces)
+        self.assertIsNotNone(bpy.context.scene.camera)
+
+    def test_grammar_file_error_exit_status(self):
+        path = os.path.join(OUT, "broken.l")
+        with open(path, "w") as f:
+            f.write("axiom: F\n\nF --> F(1,\nendlsystem\n")
+        r = grow("--grammar", path, "--out", os.path.join(OUT, "broken.obj"))
+        self.assertEqual(r.returncode, 2, r.stderr[-2000:])
+        self.assertIn("broken.l:3:", r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(OUT, "broken.obj")))
+
+    def test_limit_exit_status(self):
+        path = os.path.join(OUT, "explode.l")
+        with open(path, "w") as f:
+            f.write("axiom: F\nF --> FF\nendlsystem\n")
+        r = grow("--grammar", path, "--steps", "60", "--out", os.path.join(OUT, "x.obj"))
+        self.assertEqual(r.returncode, 3, r.stderr[-2000:])
+        self.assertIn("limit", r.stderr)
+
+    def test_bad_usage(self):
+        self.assertNotEqual(grow("--preset", "no_such_tree", "--out", "x.obj").returncode, 0)
+        self.assertNotEqual(grow("--preset", "abop_2_7").returncode, 0)  # no output asked
+        r = grow("--list-presets")
+        self.assertEqual(r.returncode, 0)
+        self.assertGreaterEqual(sum(1 for l in r.stdout.splitlines() if l.startswith(("abop", "stochastic"))), 8)
+
+
+if __name__ == "__main__":
+    result = unittest.main(argv=[sys.argv[0], "-v"], exit=False).result
+    sys.exit(0 if result.wasSuccessful() else 1)

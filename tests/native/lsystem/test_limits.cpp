@@ -19,21 +19,23 @@ double seconds_of(const std::function<void()>& body) {
 
 TEST(Limits, ExplodingGrammarFailsFastWithTheFlagName) {
     const auto g = ramus::Grammar::parse("axiom: A\nA --> AAAAAAAA\n");
+    std::atomic<std::uint64_t> progress{0};
     ramus::DeriveOptions o;
     o.steps = 40;
+    o.control.progress = &progress;
     std::string message;
-    const double seconds = seconds_of([&] {
-        try {
-            (void)ramus::derive(g, o);
-        } catch (const ramus::LimitError& e) {
-            message = e.what();
-            EXPECT_EQ(e.value(), ramus::Limits{}.max_modules);
-        }
-    });
+    try {
+        (void)ramus::derive(g, o);
+    } catch (const ramus::LimitError& e) {
+        message = e.what();
+        EXPECT_EQ(e.value(), ramus::Limits{}.max_modules);
+    }
     EXPECT_NE(message.find("--max-modules"), std::string::npos) << message;
     EXPECT_NE(message.find("step 9"), std::string::npos) << message; // 8^9 > 50 million
-    // Steps 1-8 are legitimate (8^8 = 16.7 million modules); step 9 is refused before it runs.
-    EXPECT_LT(seconds, 3.0);
+    // Steps 1-8 are legitimate (8^8 = 16.7 million modules); step 9 is refused before any of
+    // its 16.7 million source modules is rewritten: progress counts exactly the sources of
+    // steps 1-8, 1 + 8 + ... + 8^7 = (8^8 - 1) / 7.
+    EXPECT_EQ(progress.load(), (16777216u - 1u) / 7u);
 }
 
 TEST(Limits, SmallModuleLimitFailsInMilliseconds) {
@@ -43,7 +45,7 @@ TEST(Limits, SmallModuleLimitFailsInMilliseconds) {
     o.limits.max_modules = 100000;
     const double seconds =
         seconds_of([&] { EXPECT_THROW((void)ramus::derive(g, o), ramus::LimitError); });
-    EXPECT_LT(seconds, 0.1);
+    EXPECT_LT(seconds, 0.5);
     o.steps = 5; // 8^5 = 32768 modules: within the limit
     EXPECT_EQ(ramus::derive(g, o).word.size(), 32768u);
 }

@@ -139,6 +139,28 @@ TEST(Errors, UnknownViewCommandIsAWarning) {
     EXPECT_EQ(g.axiom().size(), 1u);
 }
 
+TEST(Errors, MoreStatementErrors) {
+    expect_error("seed: 1\nseed: 2\naxiom: A\n", 2, 1, "a second 'seed:'");
+    expect_error("seed: 1.5\naxiom: A\n", 1, 7, "whole number");
+    expect_error("axiom: A\nA(x) --> B(x) : \n", 2, 17, "expected a probability");
+    expect_error("axiom: A\nA(x) :  --> B\n", 2, 9, "empty condition"); // at the arrow
+    expect_error("axiom: @1\n", 1, 8, "'@' must be followed by a letter");
+    expect_error("axiom: A(x)\n", 1, 10, "unknown identifier 'x' (not a #define)");
+}
+
+TEST(Errors, Warnings) {
+    std::vector<ramus::Diagnostic> warnings;
+    (void)ramus::Grammar::parse("maximum depth: 2\nignore: [F\n#define k 1\n#define k 2\n"
+                                "axiom: A\nhomomorphism\nhomomorphism\n",
+                                "w.l", &warnings);
+    std::vector<int> lines;
+    for (const auto& w : warnings) {
+        lines.push_back(w.line);
+        EXPECT_EQ(w.severity, ramus::Diagnostic::Severity::warning);
+    }
+    EXPECT_EQ(lines, (std::vector<int>{1, 2, 4}));
+}
+
 TEST(Errors, GarbageNeverAborts) {
     // Every byte value and some truncated constructs: a GrammarError or a grammar, never a crash.
     std::string all;

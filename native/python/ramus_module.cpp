@@ -646,6 +646,7 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
                                      "max_expression_depth",
                                      "max_branch_depth",
                                      "max_nodes",
+                                     "max_triangles",
                                      "cancel",
                                      "progress",
                                      "filename",
@@ -656,13 +657,14 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
     int refine = 0;
     PyObject* interval = Py_None;
     PyObject* width_scale = Py_None;
+    PyObject* max_triangles = Py_None;
     const char* filename = "<grammar>";
     RawCommon raw;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwargs, "s#|$OOipOOOOOOOOOOs:grow", const_cast<char**>(keywords), &text, &length,
+            args, kwargs, "s#|$OOipOOOOOOOOOOOs:grow", const_cast<char**>(keywords), &text, &length,
             &raw.steps, &raw.seed, &resolution, &refine, &interval, &width_scale, &raw.max_modules,
             &raw.max_parameters, &raw.max_steps, &raw.max_expression_depth, &raw.max_branch_depth,
-            &raw.max_nodes, &raw.cancel, &raw.progress, &filename))
+            &raw.max_nodes, &max_triangles, &raw.cancel, &raw.progress, &filename))
         return nullptr;
 
     CommonArgs common;
@@ -675,7 +677,8 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
     ramus::GrowOptions options;
     std::optional<double> interval_value;
     if (!to_positive(interval, "interval", interval_value) ||
-        !to_positive(width_scale, "width_scale", options.width_scale))
+        !to_positive(width_scale, "width_scale", options.width_scale) ||
+        !to_field(max_triangles, "max_triangles", options.max_triangles))
         return nullptr;
     options.resolution = resolution;
     options.refine = refine != 0;
@@ -794,7 +797,8 @@ PyMethodDef module_methods[] = {
     {"grow", as_cfunction(grow), METH_VARARGS | METH_KEYWORDS,
      "grow(grammar, *, steps=None, seed=None, resolution=8, refine=False, interval=None,\n"
      "     width_scale=None, max_modules=None, max_parameters=None, max_steps=None,\n"
-     "     max_expression_depth=None, max_branch_depth=None, max_nodes=None, cancel=None,\n"
+     "     max_expression_depth=None, max_branch_depth=None, max_nodes=None,\n"
+     "     max_triangles=None, cancel=None,\n"
      "     progress=None, filename='<grammar>')\n--\n\n"
      "Grows one tree from cpfg grammar text. Returns a dict: positions (array 'f', x y z per\n"
      "vertex), triangles (array 'i', 3 vertex indices each), radius/distance (array 'f') and\n"

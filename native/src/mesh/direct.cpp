@@ -679,9 +679,14 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     }
     stats.knots = knots.size();
 
+    // Plans are kept for the stitch: they only read the children's rings (final by then) and the
+    // parent ring's centre and axis, and look up vertex offsets when stitching.
+    std::vector<KnotStitcher> planned;
+    planned.reserve(knots.size());
     for (auto knot = knots.rbegin(); knot != knots.rend(); ++knot) {
-        if (options.control.cancelled()) throw CancelledError();
-        KnotStitcher planner(rings);
+        if (((knots.rend() - knot) & 1023) == 0 && options.control.cancelled())
+            throw CancelledError();
+        KnotStitcher& planner = planned.emplace_back(rings);
         Ring& parent = rings[static_cast<std::size_t>(knot->parent_ring)];
         const std::size_t leaves =
             planner.plan(std::span<const std::int32_t>(knot_children.data() + knot->first_child,
@@ -742,11 +747,8 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     for (std::size_t k = 0; k < knots.size(); ++k) {
         if ((k & 1023) == 0 && options.control.cancelled()) throw CancelledError();
         const Knot& knot = knots[k];
-        KnotStitcher stitcher(rings);
-        stitcher.plan(std::span<const std::int32_t>(knot_children.data() + knot.first_child,
-                                                    static_cast<std::size_t>(knot.child_count)),
-                      rings[static_cast<std::size_t>(knot.parent_ring)]);
-        stitcher.stitch(rings[static_cast<std::size_t>(knot.parent_ring)], sink);
+        planned[knots.size() - 1 - k].stitch(rings[static_cast<std::size_t>(knot.parent_ring)],
+                                             sink);
     }
 
     // Caps: flat fans at roots (a tree stands on its base), small cones at tips.

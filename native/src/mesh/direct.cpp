@@ -589,7 +589,7 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
                 glm::length(across) > 1e-6 ? raw : skeleton.up[static_cast<std::size_t>(parent)],
                 from.axis);
             const double segment = glm::distance(ring.center, from.center);
-            const double offset = std::min(1.5 * std::max(from.radius, ring.radius), 0.5 * segment);
+            const double offset = std::min(1.1 * (from.radius + ring.radius), 0.5 * segment);
             turn.center = from.center + offset * side;
             turn.axis = side;
             turn.radius = ring.radius;

@@ -70,8 +70,8 @@ TEST(MeshDirect, ResolutionRuleThinsRingsBySquareRootOfRadius) {
 }
 
 TEST(MeshDirect, BendsIncludingSharpOnesNeverCrossRings) {
-    int printed = 0;
-    for (double length : {0.02, 0.1, 0.3, 2.0})
+    for (double length : {0.02, 0.1, 0.3, 2.0}) {
+        long fold_pairs = 0, worst_fold = 0;
         for (double bend : {0.0, 10.0, 45.0, 90.0, 119.0, 121.0, 150.0, 170.0, 179.0, 180.0})
             for (int resolution : {3, 8, 15}) {
                 SkeletonBuilder b;
@@ -88,12 +88,15 @@ TEST(MeshDirect, BendsIncludingSharpOnesNeverCrossRings) {
                 if (bend < 120.0) {
                     // Below the fold threshold the crossing rule keeps every band clear.
                     EXPECT_EQ(j.check.self_intersections, 0) << what;
-                } else if (j.check.self_intersections != 0 && printed++ < 12) {
-                    std::printf("[ fold ] %s: %ld self-intersecting pairs (folds %llu)\n",
-                                what.c_str(), j.check.self_intersections,
-                                static_cast<unsigned long long>(j.stats.folds));
+                } else {
+                    fold_pairs += j.check.self_intersections;
+                    worst_fold = std::max(worst_fold, j.check.self_intersections);
                 }
             }
+        std::printf("[ folds ] bends 121-180 deg after a segment of %.2f (radius 0.1): %ld "
+                    "self-intersecting pairs in all, worst %ld\n",
+                    length, fold_pairs, worst_fold);
+    }
 }
 
 // A fork: a trunk, k children at `angle` from it (spread around it, or in one plane), each with a

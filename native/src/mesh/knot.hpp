@@ -1,0 +1,128 @@
+// Knot refinement (JUNCTIONS.md §3-§4, Lluch et al. §2.3): the surface patch that joins the rings
+// of all branches meeting at one knot. Internal to the mesh stage; the tube mesher places one ring
+// per branch at the offset the patch asks for, builds it with ring_vertex() (so the vertices are
+// shared bit for bit) and bands it onward along the branch.
+//
+// Orientation contract. Ring vertex k of branch b runs counter-clockwise about the branch's axis
+// (e1 x e2 = axis). The patch uses every ring edge as (k+1 -> k); the tube beyond the ring must use
+// it as (k -> k+1), e.g. with triangles (ring[k], ring[k+1], next[k]). Patch + tubes + caps is then
+// a closed, outward-oriented 2-manifold.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace ramus::knot {
+
+using glm::dvec3;
+
+// One branch incident to the knot. Branch 0 is the parent, its axis pointing back down the
+// parent segment; the others are the children.
+struct KnotBranch {
+    dvec3 axis{0.0, 0.0, 1.0};                  // unit, pointing away from the knot centre
+    double radius = 1.0;                        // > 0
+    dvec3 e1{1.0, 0.0, 0.0}, e2{0.0, 1.0, 0.0}; // ring frame: orthonormal, e1 x e2 = axis
+    int vertices = 8;                           // ring size, >= 3
+    double max_offset = 1e300; // the furthest the ring's centre may go along the axis
+};
+
+// Vertex k of a ring of n vertices: centre + offset * axis + radius * (cos phi e1 + sin phi e2)
+// with phi = 2 pi k / n. The ONE formula for ring vertices, used by the knot patch and the tubes.
+dvec3 ring_vertex(const dvec3& centre, const dvec3& axis, const dvec3& e1, const dvec3& e2,
+                  double radius, double offset, int k, int n);
+
+inline dvec3 ring_vertex(const dvec3& centre, const KnotBranch& branch, double offset,
+                         double radius_scale, int k) {
+    return ring_vertex(centre, branch.axis, branch.e1, branch.e2, branch.radius * radius_scale,
+                       offset, k, branch.vertices);
+}
+
+// A patch vertex: vertex `index` of ring `ring`, or interior[index] when ring == interior_ring.
+struct VertexRef {
+    static constexpr std::int32_t interior_ring = -1;
+    std::int32_t ring = interior_ring;
+    std::int32_t index = 0;
+    friend bool operator==(const VertexRef&, const VertexRef&) = default;
+};
+
+enum class KnotKind : std::uint8_t {
+    sweep, // the interval refinement: merged contours up to the children's separation
+    hull,  // clearance rings joined by their convex hull
+};
+const char* to_string(KnotKind kind);
+
+struct KnotOptions {
+    // Spacing of the inserted contours, relative to the smallest child radius (paper §2.3).
+    double interval = 0.25;
+    // More levels than this are spread evenly over the merged region instead (near-parallel
+    // children would otherwise get hundreds of contours).
+    int max_levels = 48;
+    // Children making a larger angle with the parent's axis go to the hull construction.
+    double sweep_max_angle_deg = 72.0;
+    bool allow_sweep = true;
+    // Smooth the hull core (subdivision + fairing), accepted only while the local check passes.
+    bool smooth_hull = true;
+    // Run the local self-intersection check and fall back to the hull when the sweep fails it.
+    bool self_check = true;
+};
+
+struct KnotPatch {
+    KnotKind kind = KnotKind::hull;
+    // Ring b's centre is centre + ring_offset[b] * axis_b; its radius is radius * radius_scale.
+    std::vector<double> ring_offset;
+    // 1, unless some ring could not fit within its branch's max_offset: then every ring of the
+    // knot is narrowed by this factor (the constructions scale with the radii), a warning case.
+    double radius_scale = 1.0;
+    std::vector<dvec3> interior;
+    std::vector<std::array<VertexRef, 3>> triangles; // outward (counter-clockwise from outside)
+    int inserted_contours = 0;      // contours the sweep inserted (merged levels + the split level)
+    double separation_height = 0.0; // sweep: where the children's slices come apart
+    bool fell_back = false;         // the sweep was tried and failed its checks
+    bool smoothed = false;          // hull: the smoothing was accepted
+};
+
+// The patch of the knot at `centre` joining `branches` (parent first, at least one child).
+// Always returns a valid patch; throws std::invalid_argument on malformed input.
+KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
+                     const KnotOptions& options = {});
+
+// --- Building blocks (exposed for the tests and the tube mesher) --------------------------------
+
+// Position of a patch vertex.
+dvec3 patch_vertex(const dvec3& centre, std::span<const KnotBranch> branches,
+                   const KnotPatch& patch, VertexRef v);
+
+// The cheap local check: true when two triangles of the patch, or a patch triangle and the first
+// band of a tube leaving a ring (one radius long), intersect other than in shared vertices/edges.
+// Conservative (near-touching counts as intersecting).
+bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
+                           const KnotPatch& patch);
+
+// The constructions on their own (no fallback). They return false when they cannot build a patch
+// within the branches' max_offset at radius scale 1 or when their own consistency checks fail.
+bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
+                      const KnotOptions& options, double radius_scale, KnotPatch& out);
+bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
+                     const KnotOptions& options, double radius_scale, KnotPatch& out);
+
+// Clearance offsets of the hull construction (JUNCTIONS.md §4) for radius scale 1.
+std::vector<double> clearance_offsets(std::span<const KnotBranch> branches);
+
+// Exact orientation of (b - a, c - a, d - a) on coordinates snapped to a grid of `step`
+// relative to `origin`: > 0 when d lies on the side (b - a) x (c - a) points to.
+struct SnapGrid {
+    dvec3 origin{0.0};
+    double step = 1.0;
+};
+int snapped_orientation(const SnapGrid& grid, const dvec3& a, const dvec3& b, const dvec3& c,
+                        const dvec3& d);
+
+// Convex hull of `points` with exact predicates (on the snap grid): outward triangles indexing
+// `points`. Points inside or on the hull are left out. Empty when all points are coplanar.
+std::vector<std::array<std::int32_t, 3>> convex_hull(std::span<const dvec3> points);
+
+} // namespace ramus::knot

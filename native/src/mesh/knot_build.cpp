@@ -1,0 +1,92 @@
+// build_knot: the dispatcher between the two knot constructions (docs/algorithm.md, "Knot
+// refinement"). The sweep is tried where it is meant to work; whatever it cannot take, or any
+// sweep that fails the local check, becomes a hull knot; a knot whose rings do not fit within
+// their segments is narrowed (both constructions scale with the radii).
+#include "mesh/knot.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ramus::knot {
+
+dvec3 ring_vertex(const dvec3& centre, const dvec3& axis, const dvec3& e1, const dvec3& e2,
+                  double radius, double offset, int k, int n) {
+    const double phi = 6.283185307179586476925 * static_cast<double>(k) / static_cast<double>(n);
+    return centre + offset * axis + radius * (std::cos(phi) * e1 + std::sin(phi) * e2);
+}
+
+const char* to_string(KnotKind kind) {
+    switch (kind) {
+    case KnotKind::sweep:
+        return "sweep";
+    case KnotKind::hull:
+        return "hull";
+    }
+    return "?";
+}
+
+dvec3 patch_vertex(const dvec3& centre, std::span<const KnotBranch> branches,
+                   const KnotPatch& patch, VertexRef v) {
+    if (v.ring == VertexRef::interior_ring)
+        return patch.interior[static_cast<std::size_t>(v.index)];
+    const auto b = static_cast<std::size_t>(v.ring);
+    return ring_vertex(centre, branches[b], patch.ring_offset[b], patch.radius_scale, v.index);
+}
+
+namespace {
+
+void validate(std::span<const KnotBranch> branches) {
+    if (branches.size() < 2)
+        throw std::invalid_argument("build_knot: a knot needs a parent and a child");
+    for (const KnotBranch& b : branches) {
+        if (!(b.radius > 0.0) || !std::isfinite(b.radius))
+            throw std::invalid_argument("build_knot: radius must be positive and finite");
+        if (b.vertices < 3)
+            throw std::invalid_argument("build_knot: rings need at least 3 vertices");
+        if (!(b.max_offset > 0.0))
+            throw std::invalid_argument("build_knot: max_offset must be positive");
+        if (std::abs(glm::length(b.axis) - 1.0) > 1e-9 || std::abs(glm::dot(b.axis, b.e1)) > 1e-9 ||
+            std::abs(glm::dot(b.axis, b.e2)) > 1e-9 || std::abs(glm::dot(b.e1, b.e2)) > 1e-9 ||
+            glm::dot(glm::cross(b.e1, b.e2), b.axis) < 0.999999)
+            throw std::invalid_argument(
+                "build_knot: ring frame must be orthonormal with e1 x e2 = axis");
+    }
+}
+
+// The largest radius scale <= 1 at which the hull's clearance rings fit their segments.
+double hull_fit_scale(std::span<const KnotBranch> branches) {
+    const std::vector<double> t = clearance_offsets(branches);
+    double scale = 1.0;
+    for (std::size_t b = 0; b < branches.size(); ++b)
+        if (t[b] > branches[b].max_offset)
+            scale = std::min(scale, 0.9 * branches[b].max_offset / t[b]);
+    return scale;
+}
+
+} // namespace
+
+KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
+                     const KnotOptions& options) {
+    validate(branches);
+    KnotPatch patch;
+    if (options.allow_sweep) {
+        if (build_sweep_knot(centre, branches, options, 1.0, patch) &&
+            (!options.self_check || !patch_self_intersects(centre, branches, patch)))
+            return patch;
+        patch = KnotPatch{};
+        patch.fell_back = true;
+    }
+    const bool fell_back = patch.fell_back;
+    double scale = hull_fit_scale(branches);
+    for (int attempt = 0; attempt < 8; ++attempt, scale *= 0.8) {
+        if (build_hull_knot(centre, branches, options, scale, patch)) {
+            patch.fell_back = fell_back;
+            return patch;
+        }
+    }
+    throw std::runtime_error("build_knot: no valid knot construction");
+}
+
+} // namespace ramus::knot

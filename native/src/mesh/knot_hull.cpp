@@ -1,0 +1,261 @@
+// Hull knots (JUNCTIONS.md §4): one ring per branch at a clearance offset, joined by the convex
+// hull of all ring vertices with the ring facets removed. Valid by construction for any angles, any
+// number of children and any radii, provided the hull is exact: the predicates here are exact on
+// coordinates snapped to a 2^-30 grid of the knot's extent (integer determinants in 128 bits).
+#include "mesh/knot.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace ramus::knot {
+
+namespace {
+
+__extension__ using int128 = __int128;
+
+struct GridPoint {
+    std::int64_t x, y, z;
+};
+
+// 2^30 grid steps across the knot: differences fit in 31 bits, 3x3 determinants in 96.
+constexpr double grid_cells = 1073741824.0;
+
+SnapGrid grid_for(std::span<const dvec3> points) {
+    dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (const dvec3& p : points) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    const dvec3 extent = hi - lo;
+    const double size = std::max({extent.x, extent.y, extent.z});
+    return {0.5 * (lo + hi), size > 0.0 ? size / grid_cells : 1.0};
+}
+
+GridPoint snap(const SnapGrid& grid, const dvec3& p) {
+    const dvec3 q = (p - grid.origin) / grid.step;
+    return {std::llround(q.x), std::llround(q.y), std::llround(q.z)};
+}
+
+int128 determinant(const GridPoint& a, const GridPoint& b, const GridPoint& c, const GridPoint& d) {
+    const int128 bx = b.x - a.x, by = b.y - a.y, bz = b.z - a.z;
+    const int128 cx = c.x - a.x, cy = c.y - a.y, cz = c.z - a.z;
+    const int128 dx = d.x - a.x, dy = d.y - a.y, dz = d.z - a.z;
+    return bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+}
+
+int sign(int128 v) {
+    return v > 0 ? 1 : (v < 0 ? -1 : 0);
+}
+
+std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+           static_cast<std::uint32_t>(b);
+}
+
+} // namespace
+
+int snapped_orientation(const SnapGrid& grid, const dvec3& a, const dvec3& b, const dvec3& c,
+                        const dvec3& d) {
+    return sign(determinant(snap(grid, a), snap(grid, b), snap(grid, c), snap(grid, d)));
+}
+
+std::vector<std::array<std::int32_t, 3>> convex_hull(std::span<const dvec3> points) {
+    using Face = std::array<std::int32_t, 3>;
+    const auto n = static_cast<std::int32_t>(points.size());
+    if (n < 4) return {};
+    const SnapGrid grid = grid_for(points);
+    std::vector<GridPoint> q(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+        q[i] = snap(grid, points[i]);
+    auto at = [&](std::int32_t i) -> const GridPoint& { return q[static_cast<std::size_t>(i)]; };
+
+    // Initial tetrahedron: the most spread-out four points (exact tests, so "not coplanar" is
+    // certain).
+    const std::int32_t i0 = 0;
+    std::int32_t i1 = -1, i2 = -1, i3 = -1;
+    int128 best = 0;
+    for (std::int32_t i = 1; i < n; ++i) {
+        const int128 dx = at(i).x - at(i0).x, dy = at(i).y - at(i0).y, dz = at(i).z - at(i0).z;
+        const int128 d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 > best) best = d2, i1 = i;
+    }
+    if (i1 < 0) return {};
+    best = 0;
+    for (std::int32_t i = 1; i < n; ++i) {
+        const int128 ux = at(i1).x - at(i0).x, uy = at(i1).y - at(i0).y, uz = at(i1).z - at(i0).z;
+        const int128 vx = at(i).x - at(i0).x, vy = at(i).y - at(i0).y, vz = at(i).z - at(i0).z;
+        const int128 cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+        // |c|^2 may need 126 bits: compare the largest component instead (enough to pick a
+        // non-collinear, well-spread point).
+        const int128 m = std::max({cx < 0 ? -cx : cx, cy < 0 ? -cy : cy, cz < 0 ? -cz : cz});
+        if (m > best) best = m, i2 = i;
+    }
+    if (i2 < 0) return {};
+    best = 0;
+    for (std::int32_t i = 1; i < n; ++i) {
+        int128 v = determinant(at(i0), at(i1), at(i2), at(i));
+        if (v < 0) v = -v;
+        if (v > best) best = v, i3 = i;
+    }
+    if (i3 < 0) return {};
+    if (determinant(at(i0), at(i1), at(i2), at(i3)) > 0) std::swap(i1, i2);
+
+    std::vector<Face> faces = {{i0, i1, i2}, {i0, i3, i1}, {i1, i3, i2}, {i2, i3, i0}};
+    std::vector<char> alive(4, 1);
+    std::vector<std::uint64_t> visible_edges;
+    std::vector<std::size_t> visible;
+    for (std::int32_t p = 0; p < n; ++p) {
+        if (p == i0 || p == i1 || p == i2 || p == i3) continue;
+        visible.clear();
+        for (std::size_t f = 0; f < faces.size(); ++f)
+            if (alive[f] &&
+                determinant(at(faces[f][0]), at(faces[f][1]), at(faces[f][2]), at(p)) > 0)
+                visible.push_back(f);
+        if (visible.empty()) continue; // inside or on the hull
+        visible_edges.clear();
+        for (std::size_t f : visible)
+            for (int e = 0; e < 3; ++e)
+                visible_edges.push_back(edge_key(faces[f][static_cast<std::size_t>(e)],
+                                                 faces[f][static_cast<std::size_t>((e + 1) % 3)]));
+        std::sort(visible_edges.begin(), visible_edges.end());
+        for (std::size_t f : visible) {
+            alive[f] = 0;
+            for (int e = 0; e < 3; ++e) {
+                const std::int32_t a = faces[f][static_cast<std::size_t>(e)];
+                const std::int32_t b = faces[f][static_cast<std::size_t>((e + 1) % 3)];
+                // A horizon edge: its other face is not visible.
+                if (!std::binary_search(visible_edges.begin(), visible_edges.end(),
+                                        edge_key(b, a))) {
+                    faces.push_back({a, b, p});
+                    alive.push_back(1);
+                }
+            }
+        }
+        // Keep the face list compact so the visibility scan stays proportional to the hull.
+        if (faces.size() > 64 && faces.size() > 3 * static_cast<std::size_t>(std::count(
+                                                        alive.begin(), alive.end(), 1))) {
+            std::vector<Face> kept;
+            for (std::size_t f = 0; f < faces.size(); ++f)
+                if (alive[f]) kept.push_back(faces[f]);
+            faces.swap(kept);
+            alive.assign(faces.size(), 1);
+        }
+    }
+    std::vector<Face> result;
+    for (std::size_t f = 0; f < faces.size(); ++f)
+        if (alive[f]) result.push_back(faces[f]);
+    return result;
+}
+
+std::vector<double> clearance_offsets(std::span<const KnotBranch> branches) {
+    // Relative safety margins: the inequalities of §4 are strict, and the output is float32.
+    constexpr double margin = 0.02;
+    const std::size_t m = branches.size();
+    std::vector<double> t(m);
+    for (std::size_t a = 0; a < m; ++a) {
+        t[a] = 0.5 * branches[a].radius;
+        for (std::size_t b = 0; b < m; ++b) {
+            if (a == b) continue;
+            const double c = std::clamp(glm::dot(branches[a].axis, branches[b].axis), -1.0, 1.0);
+            const double gamma = std::acos(c);
+            // Beyond t_a the tube of a stays on its side of the bisector plane of a and b.
+            if (gamma < 1e-9)
+                return std::vector<double>(m, std::numeric_limits<double>::infinity());
+            t[a] = std::max(t[a], branches[a].radius / std::tan(0.5 * gamma) * (1.0 + margin));
+        }
+    }
+    // Every other ring strictly behind ring a's plane: t_a > max(cos g, 0) t_b + r_b sin g. The
+    // right-hand sides only grow with t, so Gauss-Seidel sweeps from below converge monotonically
+    // to the least solution.
+    for (int sweep = 0; sweep < 1000000; ++sweep) {
+        bool changed = false;
+        for (std::size_t a = 0; a < m; ++a)
+            for (std::size_t b = 0; b < m; ++b) {
+                if (a == b) continue;
+                const double c =
+                    std::clamp(glm::dot(branches[a].axis, branches[b].axis), -1.0, 1.0);
+                const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
+                const double need =
+                    std::max(c, 0.0) * t[b] + branches[b].radius * s + margin * branches[a].radius;
+                if (t[a] < need) {
+                    t[a] = need * (1.0 + 1e-9) + 1e-300;
+                    changed = true;
+                }
+            }
+        if (!changed) break;
+    }
+    return t;
+}
+
+bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
+                     const KnotOptions& /*options*/, double radius_scale, KnotPatch& out) {
+    const std::size_t m = branches.size();
+    std::vector<double> t = clearance_offsets(branches);
+    for (std::size_t b = 0; b < m; ++b) {
+        t[b] *= radius_scale;
+        if (!(t[b] <= branches[b].max_offset)) return false;
+    }
+    std::vector<dvec3> points;
+    std::vector<VertexRef> refs;
+    for (std::size_t b = 0; b < m; ++b)
+        for (int k = 0; k < branches[b].vertices; ++k) {
+            points.push_back(ring_vertex(centre, branches[b], t[b], radius_scale, k));
+            refs.push_back({static_cast<std::int32_t>(b), k});
+        }
+    const auto hull = convex_hull(points);
+    if (hull.empty()) return false;
+
+    std::vector<std::array<VertexRef, 3>> triangles;
+    std::vector<std::uint64_t> edges;
+    std::vector<char> used(points.size(), 0);
+    for (const auto& f : hull) {
+        const VertexRef a = refs[static_cast<std::size_t>(f[0])];
+        const VertexRef b = refs[static_cast<std::size_t>(f[1])];
+        const VertexRef c = refs[static_cast<std::size_t>(f[2])];
+        for (std::int32_t v : f)
+            used[static_cast<std::size_t>(v)] = 1;
+        if (a.ring == b.ring && b.ring == c.ring) continue; // inside a ring facet: the port hole
+        triangles.push_back({a, b, c});
+        for (int e = 0; e < 3; ++e)
+            edges.push_back(
+                edge_key(f[static_cast<std::size_t>(e)], f[static_cast<std::size_t>((e + 1) % 3)]));
+    }
+    // Every ring vertex must be a hull vertex and the holes must be exactly the rings, traversed
+    // (k+1 -> k); every other edge must be used once in each direction.
+    if (std::find(used.begin(), used.end(), 0) != used.end()) return false;
+    std::sort(edges.begin(), edges.end());
+    if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
+    std::size_t ring_edges = 0;
+    std::int32_t first = 0;
+    for (std::size_t b = 0; b < m; ++b) {
+        const int n = branches[b].vertices;
+        for (int k = 0; k < n; ++k) {
+            const std::int32_t v = first + k, w = first + (k + 1) % n;
+            if (!std::binary_search(edges.begin(), edges.end(), edge_key(w, v))) return false;
+            if (std::binary_search(edges.begin(), edges.end(), edge_key(v, w))) return false;
+            ++ring_edges;
+        }
+        first += n;
+    }
+    std::size_t unpaired = 0;
+    for (std::uint64_t e : edges) {
+        const auto a = static_cast<std::int32_t>(e >> 32),
+                   b = static_cast<std::int32_t>(e & 0xFFFFFFFFu);
+        if (!std::binary_search(edges.begin(), edges.end(), edge_key(b, a))) ++unpaired;
+    }
+    if (unpaired != ring_edges) return false;
+
+    out.kind = KnotKind::hull;
+    out.ring_offset = t;
+    out.radius_scale = radius_scale;
+    out.interior.clear();
+    out.triangles = std::move(triangles);
+    out.inserted_contours = 0;
+    return true;
+}
+
+} // namespace ramus::knot

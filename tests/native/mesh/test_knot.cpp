@@ -1,0 +1,255 @@
+// Knot refinement on single knots (JUNCTIONS.md §3-§4 and the quality contract): every knot of a
+// stress grid is closed into a solid (its patch, a short tube beyond every ring, cone caps) and
+// judged by the CGAL checker: closed, 2-manifold, one sphere, outward, and no self-intersecting
+// triangle pair (exact predicates).
+#include "mesh/knot.hpp"
+#include "mesh/mesh_check.hpp"
+
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <random>
+#include <string>
+
+namespace ramus::test {
+namespace {
+
+using glm::dvec3;
+using knot::KnotBranch;
+using knot::KnotKind;
+using knot::KnotOptions;
+using knot::KnotPatch;
+
+dvec3 direction(double polar_deg, double azimuth_deg) {
+    const double p = glm::radians(polar_deg), a = glm::radians(azimuth_deg);
+    return {std::sin(p) * std::cos(a), std::sin(p) * std::sin(a), std::cos(p)};
+}
+
+// A branch along `axis` with a ring frame rotated by `twist` radians about it.
+KnotBranch branch(const dvec3& axis_in, double radius, int vertices, double twist,
+                  double max_offset = 1e300) {
+    KnotBranch b;
+    b.axis = glm::normalize(axis_in);
+    const dvec3 helper = std::abs(b.axis.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0);
+    const dvec3 u = glm::normalize(glm::cross(b.axis, helper));
+    const dvec3 v = glm::cross(b.axis, u);
+    b.e1 = std::cos(twist) * u + std::sin(twist) * v;
+    b.e2 = glm::cross(b.axis, b.e1);
+    b.radius = radius;
+    b.vertices = vertices;
+    b.max_offset = max_offset;
+    return b;
+}
+
+int ring_size(double radius, double max_radius, int resolution) {
+    const double n = std::round(resolution * std::sqrt(std::min(1.0, radius / max_radius)));
+    return std::clamp(static_cast<int>(n), 3, resolution);
+}
+
+struct Solid {
+    std::vector<float> positions;
+    std::vector<std::int32_t> triangles;
+    std::size_t patch_triangles = 0;
+    double patch_min_angle = 180.0;
+};
+
+double min_angle_deg(const dvec3& a, const dvec3& b, const dvec3& c) {
+    auto angle = [](const dvec3& p, const dvec3& q, const dvec3& r) {
+        const dvec3 u = glm::normalize(q - p), v = glm::normalize(r - p);
+        return glm::degrees(std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0)));
+    };
+    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
+// The patch closed by a tube of three bands beyond every ring and a cone cap at its end.
+Solid close_knot(const dvec3& centre, std::span<const KnotBranch> branches,
+                 const KnotPatch& patch) {
+    Solid s;
+    std::vector<dvec3> points;
+    auto add_point = [&](const dvec3& p) {
+        points.push_back(p);
+        return static_cast<std::int32_t>(points.size() - 1);
+    };
+    std::vector<std::int32_t> ring_first(branches.size());
+    for (std::size_t b = 0; b < branches.size(); ++b) {
+        ring_first[b] = static_cast<std::int32_t>(points.size());
+        for (int k = 0; k < branches[b].vertices; ++k)
+            add_point(knot::ring_vertex(centre, branches[b], patch.ring_offset[b],
+                                        patch.radius_scale, k));
+    }
+    const auto interior_first = static_cast<std::int32_t>(points.size());
+    for (const dvec3& p : patch.interior)
+        add_point(p);
+    auto index = [&](knot::VertexRef v) {
+        return v.ring == knot::VertexRef::interior_ring
+                   ? interior_first + v.index
+                   : ring_first[static_cast<std::size_t>(v.ring)] + v.index;
+    };
+    for (const auto& f : patch.triangles) {
+        for (const auto& v : f)
+            s.triangles.push_back(index(v));
+        s.patch_min_angle = std::min(s.patch_min_angle,
+                                     min_angle_deg(points[static_cast<std::size_t>(index(f[0]))],
+                                                   points[static_cast<std::size_t>(index(f[1]))],
+                                                   points[static_cast<std::size_t>(index(f[2]))]));
+    }
+    s.patch_triangles = patch.triangles.size();
+    for (std::size_t b = 0; b < branches.size(); ++b) {
+        const KnotBranch& br = branches[b];
+        const int n = br.vertices;
+        const double r = br.radius * patch.radius_scale;
+        std::int32_t lower = ring_first[b];
+        for (int band = 1; band <= 3; ++band) {
+            const double t = patch.ring_offset[b] + band * 0.7 * r;
+            const auto upper = static_cast<std::int32_t>(points.size());
+            for (int k = 0; k < n; ++k)
+                add_point(knot::ring_vertex(centre, br, t, patch.radius_scale, k));
+            for (int k = 0; k < n; ++k) {
+                const int k1 = (k + 1) % n;
+                s.triangles.insert(s.triangles.end(), {lower + k, lower + k1, upper + k});
+                s.triangles.insert(s.triangles.end(), {upper + k, lower + k1, upper + k1});
+            }
+            lower = upper;
+        }
+        const std::int32_t apex =
+            add_point(centre + (patch.ring_offset[b] + 2.1 * r + 0.5 * r) * br.axis);
+        for (int k = 0; k < n; ++k)
+            s.triangles.insert(s.triangles.end(), {lower + k, lower + (k + 1) % n, apex});
+    }
+    for (const dvec3& p : points)
+        s.positions.insert(s.positions.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
+                                               static_cast<float>(p.z)});
+    return s;
+}
+
+struct Case {
+    std::string name;
+    std::vector<KnotBranch> branches;
+};
+
+struct GridResult {
+    int cases = 0, failures = 0;
+    std::map<std::string, int> kinds;
+    long self_intersections = 0;
+    double min_angle = 180.0;
+    double worst_share_under_10 = 0.0;
+};
+
+void judge(const Case& c, const KnotOptions& options, GridResult& result, bool verbose = false) {
+    const dvec3 centre(0.25, -0.5, 1.0);
+    KnotPatch patch;
+    try {
+        patch = knot::build_knot(centre, c.branches, options);
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << c.name << ": " << e.what();
+        ++result.failures;
+        return;
+    }
+    for (std::size_t b = 0; b < c.branches.size(); ++b)
+        EXPECT_LE(patch.ring_offset[b], c.branches[b].max_offset) << c.name;
+    const Solid s = close_knot(centre, c.branches, patch);
+    const MeshCheck check = check_mesh(s.positions, s.triangles);
+    ++result.cases;
+    ++result
+          .kinds[std::string(knot::to_string(patch.kind)) + (patch.fell_back ? "(fallback)" : "")];
+    result.self_intersections += std::max(0L, check.self_intersections);
+    result.min_angle = std::min(result.min_angle, s.patch_min_angle);
+    const bool ok = check.contract_ok(1) && check.self_intersections == 0;
+    if (!ok) ++result.failures;
+    EXPECT_TRUE(ok) << c.name << " kind " << knot::to_string(patch.kind) << ": " << check.summary();
+    if (verbose)
+        std::printf("%-48s %-5s levels %3d tris %5zu min_angle %6.2f\n", c.name.c_str(),
+                    knot::to_string(patch.kind), patch.inserted_contours, s.patch_triangles,
+                    s.patch_min_angle);
+}
+
+// The stress grid: forks from 0.5 to 179 degrees (coplanar and not), 1-8 children, radius ratios
+// 0.05-1.2, short first segments, resolutions 5-24, random ring frames.
+std::vector<Case> stress_grid() {
+    std::vector<Case> cases;
+    std::mt19937 rng(20240617u);
+    std::uniform_real_distribution<double> twist(0.0, 6.283185307179586);
+    const double parent_radius = 0.2;
+    auto make = [&](const std::string& name, const std::vector<std::pair<dvec3, double>>& children,
+                    int resolution, double child_max_offset) {
+        Case c;
+        c.name = name + " res " + std::to_string(resolution);
+        double max_radius = parent_radius;
+        for (const auto& ch : children)
+            max_radius = std::max(max_radius, ch.second);
+        c.branches.push_back(branch({0, 0, -1}, parent_radius,
+                                    ring_size(parent_radius, max_radius, resolution), twist(rng)));
+        for (const auto& ch : children)
+            c.branches.push_back(branch(ch.first, ch.second,
+                                        ring_size(ch.second, max_radius, resolution), twist(rng),
+                                        child_max_offset));
+        cases.push_back(std::move(c));
+    };
+    const int resolutions[] = {5, 8, 12, 16, 24};
+    // Binary forks, coplanar (azimuths 0 and 180) and not (0 and 110), symmetric and lopsided.
+    const double fork_angles[] = {0.5, 3, 10, 25, 45, 70, 90, 120, 150, 179};
+    const double ratios[] = {0.05, 0.3, 0.7, 1.0, 1.2};
+    int pick = 0;
+    for (double angle : fork_angles)
+        for (double ratio : ratios)
+            for (double azimuth : {180.0, 110.0}) {
+                const int resolution = resolutions[pick++ % 5];
+                const double lopsided = (pick % 3 == 0) ? 0.2 : 0.5;
+                const dvec3 d1 = direction(angle * lopsided, 0.0);
+                const dvec3 d2 = direction(angle * (1 - lopsided), azimuth);
+                make("fork " + std::to_string(angle) + " ratio " + std::to_string(ratio) + " az " +
+                         std::to_string(static_cast<int>(azimuth)),
+                     {{d1, parent_radius}, {d2, parent_radius * ratio}}, resolution, 1e300);
+            }
+    // 1-8 children in a fan at several polar angles, mixed radii.
+    for (int k = 1; k <= 8; ++k)
+        for (double polar : {5.0, 20.0, 45.0, 80.0, 120.0, 170.0}) {
+            std::vector<std::pair<dvec3, double>> children;
+            for (int i = 0; i < k; ++i) {
+                const double r = parent_radius * ratios[(i + k) % 5];
+                children.emplace_back(
+                    direction(i == 0 && k > 2 ? 0.0 : polar, 360.0 * i / k + 7.0 * k), r);
+            }
+            make("fan " + std::to_string(k) + " polar " + std::to_string(polar), children,
+                 resolutions[pick++ % 5], 1e300);
+        }
+    // First segments shorter than the knot.
+    for (double angle : {10.0, 30.0, 60.0, 100.0})
+        for (double length : {0.05, 0.2})
+            make("short " + std::to_string(length) + " fork " + std::to_string(angle),
+                 {{direction(angle / 2, 0), parent_radius},
+                  {direction(angle / 2, 180), 0.7 * parent_radius}},
+                 resolutions[pick++ % 5], length);
+    return cases;
+}
+
+void run_grid(const KnotOptions& options, const char* label) {
+    GridResult result;
+    for (const Case& c : stress_grid())
+        judge(c, options, result);
+    std::printf("[%s] cases %d failures %d self-intersecting pairs %ld patch min angle %.2f deg;",
+                label, result.cases, result.failures, result.self_intersections, result.min_angle);
+    for (const auto& [kind, count] : result.kinds)
+        std::printf(" %s %d", kind.c_str(), count);
+    std::printf("\n");
+    EXPECT_EQ(result.failures, 0);
+}
+
+TEST(Knot, HullStressGrid) {
+    KnotOptions options;
+    options.allow_sweep = false;
+    run_grid(options, "hull only");
+}
+
+TEST(Knot, StressGrid) {
+    run_grid(KnotOptions{}, "default");
+}
+
+} // namespace
+} // namespace ramus::test

@@ -24,3 +24,26 @@ add_test(NAME blender_headless
                  ${CMAKE_CURRENT_BINARY_DIR}/headless)
 set_tests_properties(blender_addon blender_headless PROPERTIES
   ENVIRONMENT "${blender_env}" FIXTURES_REQUIRED blender_user TIMEOUT 600 RESOURCE_LOCK blender_user)
+
+# The real UI under Xvfb (software OpenGL): grows a tree through the interactive Generate path
+# and saves a screenshot of the sidebar (docs/images/ui-sidebar.png is a copy of it). The scratch
+# user folder gets a userpref.blend with the splash off first, since the first-run splash would
+# swallow the simulated clicks.
+find_program(RAMUS_XVFB_RUN xvfb-run)
+if(RAMUS_XVFB_RUN)
+  set(ui_user ${CMAKE_CURRENT_BINARY_DIR}/ui-user)
+  set(ui_env "BLENDER_USER_SCRIPTS=${ui_user}/scripts;BLENDER_USER_CONFIG=${ui_user}/config;PYTHONDONTWRITEBYTECODE=1")
+  add_test(NAME blender_ui_prefs
+           COMMAND ${RAMUS_BLENDER} -b --factory-startup --python-exit-code 1 --python-expr
+                   "import bpy; bpy.context.preferences.view.show_splash = False; bpy.ops.wm.save_userpref()")
+  add_test(NAME blender_ui_screenshot
+           COMMAND ${RAMUS_XVFB_RUN} -a -s "-screen 0 1600x1000x24"
+                   ${RAMUS_BLENDER} --enable-event-simulate
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/ui_screenshot.py --
+                   ${PROJECT_BINARY_DIR}/ramus-addon.zip ${CMAKE_CURRENT_BINARY_DIR}/ui-sidebar.png)
+  set_tests_properties(blender_ui_prefs PROPERTIES ENVIRONMENT "${ui_env}" FIXTURES_SETUP blender_ui)
+  set_tests_properties(blender_ui_screenshot PROPERTIES ENVIRONMENT "${ui_env};LIBGL_ALWAYS_SOFTWARE=1"
+                       FIXTURES_REQUIRED blender_ui TIMEOUT 180 RESOURCE_LOCK blender_ui)
+else()
+  message(STATUS "xvfb-run not found: the UI screenshot test is not registered")
+endif()

@@ -1,6 +1,11 @@
 // The local self-check of a knot patch: every pair of triangles among the patch and the first tube
 // band beyond each ring is tested for intersection. It decides sweep -> hull fallback and guards
 // the hull's smoothing; the tests judge the result again with CGAL's exact predicates.
+//
+// Pairs that share nothing are tested with a small tolerance (touching counts as intersecting);
+// pairs that share an edge or a vertex are tested for what would be wrong between neighbours
+// only: a fold onto each other, or overlap beyond the shared vertex. Tolerances are angles and
+// lengths far below the float32 resolution of the output, so valid slivers are not refused.
 #include "mesh/knot.hpp"
 
 #include <glm/geometric.hpp>
@@ -14,11 +19,10 @@ namespace {
 
 struct Triangle {
     std::array<dvec3, 3> p;
+    std::array<std::int64_t, 3> id;
     dvec3 lo, hi;
 };
 
-// Signed distances are compared against `tolerance` (a tiny length): anything closer counts as
-// touching, and touching counts as intersecting (the check must be conservative).
 bool segment_hits_triangle(const dvec3& p, const dvec3& q, const std::array<dvec3, 3>& t,
                            double tolerance) {
     const dvec3 normal = glm::cross(t[1] - t[0], t[2] - t[0]);
@@ -32,20 +36,16 @@ bool segment_hits_triangle(const dvec3& p, const dvec3& q, const std::array<dvec
             const dvec3& a = t[static_cast<std::size_t>(e)];
             const dvec3& b = t[static_cast<std::size_t>((e + 1) % 3)];
             const dvec3 edge = b - a;
-            const double len = glm::length(edge);
-            // Signed distance of x from the edge line, inside positive.
-            if (glm::dot(glm::cross(edge, x - a), n) / len < -tolerance) return false;
+            if (glm::dot(glm::cross(edge, x - a), n) / glm::length(edge) < -tolerance) return false;
         }
         return true;
     };
     if (std::abs(dp) <= tolerance && std::abs(dq) <= tolerance) {
-        // Coplanar: an endpoint inside, or the segment crossing an edge (in the plane).
         if (inside(p) || inside(q)) return true;
         const dvec3 d = q - p;
         for (int e = 0; e < 3; ++e) {
             const dvec3& a = t[static_cast<std::size_t>(e)];
-            const dvec3& b = t[static_cast<std::size_t>((e + 1) % 3)];
-            const dvec3 f = b - a;
+            const dvec3 f = t[static_cast<std::size_t>((e + 1) % 3)] - a;
             const double denom = glm::dot(glm::cross(d, f), n);
             if (std::abs(denom) < 1e-300) continue;
             const double s = glm::dot(glm::cross(a - p, f), n) / denom;
@@ -54,12 +54,11 @@ bool segment_hits_triangle(const dvec3& p, const dvec3& q, const std::array<dvec
         }
         return false;
     }
-    const double denom = dp - dq;
-    const double s = std::abs(denom) > 0.0 ? std::clamp(dp / denom, 0.0, 1.0) : 0.0;
+    const double s = std::clamp(dp / (dp - dq), 0.0, 1.0);
     return inside(p + s * (q - p));
 }
 
-bool triangles_intersect(const Triangle& a, const Triangle& b, double tolerance) {
+bool disjoint_pair_intersects(const Triangle& a, const Triangle& b, double tolerance) {
     for (int e = 0; e < 3; ++e) {
         if (segment_hits_triangle(a.p[static_cast<std::size_t>(e)],
                                   a.p[static_cast<std::size_t>((e + 1) % 3)], b.p, tolerance))
@@ -71,57 +70,150 @@ bool triangles_intersect(const Triangle& a, const Triangle& b, double tolerance)
     return false;
 }
 
+constexpr double angle_tolerance = 1e-10;
+
+// Is direction t strictly inside the planar cone spanned by u1, u2 (unit normal n = u1 x u2)?
+bool in_cone(const dvec3& t, const dvec3& u1, const dvec3& u2, const dvec3& n) {
+    const dvec3 tu = glm::normalize(t);
+    return glm::dot(glm::cross(glm::normalize(u1), tu), n) > angle_tolerance &&
+           glm::dot(glm::cross(tu, glm::normalize(u2)), n) > angle_tolerance;
+}
+
+// Triangles (v, a1, a2) and (v, b1, b2) meeting only at v: do they overlap beyond v?
+bool vertex_pair_intersects(const dvec3& v, const dvec3& a1, const dvec3& a2, const dvec3& b1,
+                            const dvec3& b2, double tolerance) {
+    const dvec3 na = glm::normalize(glm::cross(a1 - v, a2 - v));
+    const dvec3 nb = glm::normalize(glm::cross(b1 - v, b2 - v));
+    const dvec3 line = glm::cross(na, nb);
+    if (glm::length(line) > 1e-9) {
+        // The opposite edges may pierce the other triangle...
+        if (segment_hits_triangle(a1, a2, {v, b1, b2}, tolerance) ||
+            segment_hits_triangle(b1, b2, {v, a1, a2}, tolerance))
+            return true;
+        // ...or both triangles contain the same direction along their planes' common line.
+        const dvec3 l = glm::normalize(line);
+        for (const dvec3& t : {l, -l})
+            if (in_cone(t, a1 - v, a2 - v, na) && in_cone(t, b1 - v, b2 - v, nb)) return true;
+        return false;
+    }
+    // Coplanar: the two cones at v overlap if a direction just inside one of them, next to a
+    // boundary ray or on its bisector, is inside the other.
+    const dvec3 nb_aligned = glm::dot(na, nb) > 0.0 ? nb : -nb;
+    std::array<dvec3, 6> probes;
+    const dvec3 ua1 = glm::normalize(a1 - v), ua2 = glm::normalize(a2 - v);
+    const dvec3 ub1 = glm::normalize(b1 - v), ub2 = glm::normalize(b2 - v);
+    constexpr double nudge = 1e-7;
+    probes = {ua1 + nudge * (ua2 - ua1), ua2 + nudge * (ua1 - ua2), ua1 + ua2,
+              ub1 + nudge * (ub2 - ub1), ub2 + nudge * (ub1 - ub2), ub1 + ub2};
+    auto in_b = [&](const dvec3& t) {
+        return glm::dot(nb, nb_aligned) > 0.0 ? in_cone(t, b1 - v, b2 - v, nb)
+                                              : in_cone(t, b2 - v, b1 - v, -nb);
+    };
+    for (const dvec3& t : probes)
+        if (in_cone(t, a1 - v, a2 - v, na) && in_b(t)) return true;
+    return false;
+}
+
+bool pair_intersects(const Triangle& a, const Triangle& b, double tolerance) {
+    int shared = 0;
+    std::array<int, 3> match{-1, -1, -1}; // match[i]: index in b of a's vertex i
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            if (a.id[static_cast<std::size_t>(i)] == b.id[static_cast<std::size_t>(j)])
+                match[static_cast<std::size_t>(i)] = j, ++shared;
+    if (shared == 0) return disjoint_pair_intersects(a, b, tolerance);
+    if (shared == 3) return true; // duplicate face
+    if (shared == 2) {
+        // A fold: b's free vertex on a's plane, on the same side of the shared edge as a's.
+        int ia = 0, jb = 0;
+        for (int i = 0; i < 3; ++i)
+            if (match[static_cast<std::size_t>(i)] < 0) ia = i;
+        for (int j = 0; j < 3; ++j)
+            if (std::find(match.begin(), match.end(), j) == match.end()) jb = j;
+        const dvec3& pa = a.p[static_cast<std::size_t>(ia)];
+        const dvec3& pb = b.p[static_cast<std::size_t>(jb)];
+        const dvec3& u = a.p[static_cast<std::size_t>((ia + 1) % 3)];
+        const dvec3& w = a.p[static_cast<std::size_t>((ia + 2) % 3)];
+        const dvec3 e = glm::normalize(w - u);
+        const dvec3 da = pa - u - glm::dot(pa - u, e) * e, db = pb - u - glm::dot(pb - u, e) * e;
+        const double la = glm::length(da), lb = glm::length(db);
+        if (!(la > 0.0) || !(lb > 0.0)) return true;
+        // Dihedral angle between the two half-planes around the edge.
+        return glm::dot(da / la, db / lb) > std::cos(1e-7);
+    }
+    int ia = 0;
+    for (int i = 0; i < 3; ++i)
+        if (match[static_cast<std::size_t>(i)] >= 0) ia = i;
+    const int jb = match[static_cast<std::size_t>(ia)];
+    const dvec3& v = a.p[static_cast<std::size_t>(ia)];
+    return vertex_pair_intersects(v, a.p[static_cast<std::size_t>((ia + 1) % 3)],
+                                  a.p[static_cast<std::size_t>((ia + 2) % 3)],
+                                  b.p[static_cast<std::size_t>((jb + 1) % 3)],
+                                  b.p[static_cast<std::size_t>((jb + 2) % 3)], tolerance);
+}
+
 } // namespace
 
 bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
                            const KnotPatch& patch) {
+    // Vertex ids: ring vertices first (ring by ring), then interior, then the tube bands' rings.
+    std::vector<std::int64_t> ring_first(branches.size());
+    std::int64_t next = 0;
+    for (std::size_t b = 0; b < branches.size(); ++b)
+        ring_first[b] = next, next += branches[b].vertices;
+    const std::int64_t interior_first = next;
+    next += static_cast<std::int64_t>(patch.interior.size());
+    auto id_of = [&](VertexRef v) {
+        return v.ring == VertexRef::interior_ring
+                   ? interior_first + v.index
+                   : ring_first[static_cast<std::size_t>(v.ring)] + v.index;
+    };
     std::vector<Triangle> triangles;
-    auto add = [&](const dvec3& a, const dvec3& b, const dvec3& c) {
-        Triangle t{{a, b, c}, glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))};
-        triangles.push_back(t);
+    auto add = [&](const dvec3& a, const dvec3& b, const dvec3& c, std::int64_t ia, std::int64_t ib,
+                   std::int64_t ic) {
+        triangles.push_back(
+            {{a, b, c}, {ia, ib, ic}, glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))});
     };
     for (const auto& f : patch.triangles)
         add(patch_vertex(centre, branches, patch, f[0]),
             patch_vertex(centre, branches, patch, f[1]),
-            patch_vertex(centre, branches, patch, f[2]));
+            patch_vertex(centre, branches, patch, f[2]), id_of(f[0]), id_of(f[1]), id_of(f[2]));
     // The first band of every tube, one radius long.
     for (std::size_t b = 0; b < branches.size(); ++b) {
         const int n = branches[b].vertices;
         const double t0 = patch.ring_offset[b];
         const double t1 = t0 + branches[b].radius * patch.radius_scale;
+        const std::int64_t outer = next;
+        next += n;
         for (int k = 0; k < n; ++k) {
+            const int k1 = (k + 1) % n;
             const dvec3 a0 = ring_vertex(centre, branches[b], t0, patch.radius_scale, k);
-            const dvec3 a1 = ring_vertex(centre, branches[b], t0, patch.radius_scale, (k + 1) % n);
+            const dvec3 a1 = ring_vertex(centre, branches[b], t0, patch.radius_scale, k1);
             const dvec3 b0 = ring_vertex(centre, branches[b], t1, patch.radius_scale, k);
-            const dvec3 b1 = ring_vertex(centre, branches[b], t1, patch.radius_scale, (k + 1) % n);
-            add(a0, a1, b0);
-            add(b0, a1, b1);
+            const dvec3 b1 = ring_vertex(centre, branches[b], t1, patch.radius_scale, k1);
+            add(a0, a1, b0, ring_first[b] + k, ring_first[b] + k1, outer + k);
+            add(b0, a1, b1, outer + k, ring_first[b] + k1, outer + k1);
         }
     }
     double scale = 0.0;
     for (const Triangle& t : triangles)
         scale = std::max({scale, glm::length(t.hi - t.lo)});
-    // Shrink every triangle a little towards its centroid so that neighbours sharing a vertex or
-    // an edge no longer touch, unless they really overlap (a fold).
-    for (Triangle& t : triangles) {
-        const dvec3 c = (t.p[0] + t.p[1] + t.p[2]) / 3.0;
-        for (dvec3& p : t.p)
-            p = c + (1.0 - 1e-6) * (p - c);
-    }
-    const double tolerance = 1e-13 * std::max(scale, 1e-300);
+    const double tolerance = 1e-12 * std::max(scale, 1e-300);
     std::vector<std::size_t> order(triangles.size());
     for (std::size_t i = 0; i < order.size(); ++i)
         order[i] = i;
     std::sort(order.begin(), order.end(),
               [&](std::size_t a, std::size_t b) { return triangles[a].lo.x < triangles[b].lo.x; });
-    // Sweep and prune along x, then boxes, then the exact-enough test.
+    // Sweep and prune along x, then boxes, then the pair test.
     for (std::size_t i = 0; i < order.size(); ++i) {
         const Triangle& a = triangles[order[i]];
         for (std::size_t j = i + 1; j < order.size(); ++j) {
             const Triangle& b = triangles[order[j]];
-            if (b.lo.x > a.hi.x) break;
-            if (b.lo.y > a.hi.y || b.hi.y < a.lo.y || b.lo.z > a.hi.z || b.hi.z < a.lo.z) continue;
-            if (triangles_intersect(a, b, tolerance)) return true;
+            if (b.lo.x > a.hi.x + tolerance) break;
+            if (b.lo.y > a.hi.y + tolerance || b.hi.y < a.lo.y - tolerance ||
+                b.lo.z > a.hi.z + tolerance || b.hi.z < a.lo.z - tolerance)
+                continue;
+            if (pair_intersects(a, b, tolerance)) return true;
         }
     }
     return false;

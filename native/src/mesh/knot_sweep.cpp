@@ -1,7 +1,507 @@
+// Sweep knots: the paper's interval refinement (Lluch et al. §2.3) for a binary fork, with the
+// gaps filled as JUNCTIONS.md §3 prescribes. Planes perpendicular to the parent's axis s cut the
+// children's cylinders into ellipses; at equally spaced heights the outline of their union becomes
+// an inserted contour, up to just below the height where the ellipses come apart; there the last
+// merged contour is stitched to the composite contour of the two separate ellipses (a bridge, and
+// a fan from each crossing vertex over the gap), and each child leaves along its own cylinder by a
+// ruled band to its ring.
+//
+// Why this is free of self-intersections by construction, band by band: every band lies in its
+// own slab between two consecutive planes (the child rings are placed beyond the split plane), so
+// only triangles of one band can meet. Merged bands are stitched by angle around kernel points
+// that lie inside every ellipse of their level, where the outlines are star-shaped. Ruled bands lie
+// on their own cylinders, which are disjoint above the separation height. What remains -- the
+// split band and numerical corner cases -- is what the local check in build_knot() judges.
 #include "mesh/knot.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 namespace ramus::knot {
-bool build_sweep_knot(const dvec3&, std::span<const KnotBranch>, const KnotOptions&, double,
-                      KnotPatch&) {
-    return false;
+
+namespace {
+
+constexpr double two_pi = 6.283185307179586476925;
+constexpr double pi = 3.14159265358979323846;
+
+struct Child {
+    dvec3 d, e1, e2;
+    double r = 1.0; // radius (scaled)
+    double c = 1.0; // d . s
+    int n = 3;      // ring size = samples per ellipse
+    std::int32_t branch = 1;
+};
+
+// Child ch's ruling at angle phi cut by the plane s.x = h (relative to the knot centre).
+dvec3 slice_point(const Child& ch, const dvec3& s, double phi, double h) {
+    const dvec3 u = std::cos(phi) * ch.e1 + std::sin(phi) * ch.e2;
+    const double lambda = (h - ch.r * glm::dot(u, s)) / ch.c;
+    return ch.r * u + lambda * ch.d;
 }
+
+double ruling_lambda(const Child& ch, const dvec3& s, double phi, double h) {
+    const dvec3 u = std::cos(phi) * ch.e1 + std::sin(phi) * ch.e2;
+    return (h - ch.r * glm::dot(u, s)) / ch.c;
+}
+
+// Signed distance from the child's cylinder surface (negative inside).
+double cylinder_distance(const Child& ch, const dvec3& x) {
+    return glm::length(x - glm::dot(x, ch.d) * ch.d) - ch.r;
+}
+
+// The least height above which the two children's slices are disjoint. Each slice is the polygon
+// of the child's ruling points (the tube the mesh really has is this prism), and it only translates
+// with h, by h d_i / c_i. By the separating axis theorem two convex polygons are disjoint once
+// they are separated along one of their edge normals w: h w.v > max_1 w.q - min_2 w.q with
+// v = d_2/c_2 - d_1/c_1. The least such h over all edge normals is exact.
+double separation_height(const Child& a, const Child& b, const dvec3& s) {
+    const dvec3 v = b.d / b.c - a.d / a.c;
+    std::vector<dvec3> qa, qb;
+    for (int k = 0; k < a.n; ++k)
+        qa.push_back(slice_point(a, s, two_pi * k / a.n, 0.0));
+    for (int k = 0; k < b.n; ++k)
+        qb.push_back(slice_point(b, s, two_pi * k / b.n, 0.0));
+    double best = std::numeric_limits<double>::infinity();
+    auto try_normals = [&](const std::vector<dvec3>& poly) {
+        for (std::size_t e = 0; e < poly.size(); ++e) {
+            const dvec3 edge = poly[(e + 1) % poly.size()] - poly[e];
+            for (const dvec3& w : {glm::cross(edge, s), glm::cross(s, edge)}) {
+                const double speed = glm::dot(w, v);
+                if (!(speed > 1e-12 * glm::length(w) * glm::length(v))) continue;
+                double hi_a = -std::numeric_limits<double>::infinity();
+                double lo_b = std::numeric_limits<double>::infinity();
+                for (const dvec3& q : qa)
+                    hi_a = std::max(hi_a, glm::dot(w, q));
+                for (const dvec3& q : qb)
+                    lo_b = std::min(lo_b, glm::dot(w, q));
+                best = std::min(best, std::max(0.0, (hi_a - lo_b) / speed));
+            }
+        }
+    };
+    try_normals(qa);
+    try_normals(qb);
+    return best;
+}
+
+struct Vertex {
+    VertexRef ref;
+    dvec3 p;         // relative to the knot centre
+    int child = -1;  // 0/1: a sample of that child's ellipse; -1: a crossing or a ring vertex
+    int sample = -1; // the sample's ruling index
+};
+
+struct Level {
+    std::vector<Vertex> vertices; // counter-clockwise about s
+    dvec3 kernel{0.0};
+    int crossings = 0;
+};
+
+class SweepBuilder {
+public:
+    SweepBuilder(std::span<const KnotBranch> branches, const dvec3& s, const Child (&children)[2],
+                 KnotPatch& out)
+        : branches_(branches), s_(s), children_(children), out_(out) {
+        axis_x_ =
+            glm::normalize(glm::cross(s, std::abs(s.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0)));
+        axis_y_ = glm::cross(s, axis_x_);
+    }
+
+    VertexRef interior(const dvec3& p) {
+        out_.interior.push_back(p);
+        return {VertexRef::interior_ring, static_cast<std::int32_t>(out_.interior.size() - 1)};
+    }
+
+    double angle(const dvec3& p, const dvec3& kernel) const {
+        const dvec3 q = p - kernel;
+        const double a = std::atan2(glm::dot(q, axis_y_), glm::dot(q, axis_x_));
+        return a < 0.0 ? a + two_pi : a;
+    }
+
+    // Depth of x inside the polygon of child ch's samples at height h (the inscribed polygon the
+    // contour really follows): the smallest signed distance to its edge lines, positive inside.
+    double polygon_depth(const Child& ch, double h, const dvec3& x) const {
+        double depth = std::numeric_limits<double>::infinity();
+        dvec3 a = slice_point(ch, s_, 0.0, h);
+        for (int k = 1; k <= ch.n; ++k) {
+            const dvec3 b = slice_point(ch, s_, two_pi * k / ch.n, h);
+            const dvec3 edge = b - a;
+            depth = std::min(depth, glm::dot(glm::cross(edge, x - a), s_) / glm::length(edge));
+            a = b;
+        }
+        return depth;
+    }
+
+    // A point well inside both sample polygons at height h (their intersection is convex, and
+    // the union of two convex polygons is star-shaped around any common point): the area
+    // centroid of the intersection, clipped exactly as convex polygons.
+    dvec3 kernel(double h, double& depth) const {
+        struct P2 {
+            double x, y;
+        };
+        auto polygon = [&](const Child& ch) {
+            std::vector<P2> poly;
+            for (int k = 0; k < ch.n; ++k) {
+                const dvec3 p = slice_point(ch, s_, two_pi * k / ch.n, h);
+                poly.push_back({glm::dot(p, axis_x_), glm::dot(p, axis_y_)});
+            }
+            return poly;
+        };
+        std::vector<P2> clipped = polygon(children_[0]);
+        const std::vector<P2> clip = polygon(children_[1]);
+        for (std::size_t e = 0; e < clip.size() && !clipped.empty(); ++e) {
+            const P2 a = clip[e], b = clip[(e + 1) % clip.size()];
+            auto side = [&](const P2& p) {
+                return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+            };
+            std::vector<P2> next;
+            for (std::size_t i = 0; i < clipped.size(); ++i) {
+                const P2 p = clipped[i], q = clipped[(i + 1) % clipped.size()];
+                const double sp = side(p), sq = side(q);
+                if (sp >= 0.0) next.push_back(p);
+                if ((sp >= 0.0) != (sq >= 0.0)) {
+                    const double t = sp / (sp - sq);
+                    next.push_back({p.x + t * (q.x - p.x), p.y + t * (q.y - p.y)});
+                }
+            }
+            clipped.swap(next);
+        }
+        double area = 0.0, cx = 0.0, cy = 0.0;
+        for (std::size_t i = 0; i < clipped.size(); ++i) {
+            const P2 p = clipped[i], q = clipped[(i + 1) % clipped.size()];
+            const double w = p.x * q.y - q.x * p.y;
+            area += w, cx += (p.x + q.x) * w, cy += (p.y + q.y) * w;
+        }
+        if (!(area > 0.0)) {
+            depth = -1.0;
+            return dvec3(0.0);
+        }
+        const dvec3 k = h * s_ + (cx / (3.0 * area)) * axis_x_ + (cy / (3.0 * area)) * axis_y_;
+        depth = std::min(polygon_depth(children_[0], h, k), polygon_depth(children_[1], h, k));
+        return k;
+    }
+
+    // The outline of the union of the two slice polygons at height h: vertices outside the other
+    // polygon (minus those too close to a crossing, which would make slivers) and the exact
+    // edge-edge crossings, ordered by angle around the kernel.
+    bool merged_level(double h, double drop_fraction, Level& level) {
+        level = Level{};
+        std::vector<dvec3> poly[2];
+        for (int i = 0; i < 2; ++i)
+            for (int k = 0; k < children_[i].n; ++k)
+                poly[i].push_back(slice_point(children_[i], s_, two_pi * k / children_[i].n, h));
+        auto strictly_outside = [&](int j, const dvec3& x) {
+            const auto& q = poly[j];
+            for (std::size_t e = 0; e < q.size(); ++e)
+                if (glm::dot(glm::cross(q[(e + 1) % q.size()] - q[e], x - q[e]), s_) < 0.0)
+                    return true;
+            return false;
+        };
+        std::vector<Vertex> vertices;
+        // near[i][k]: vertex k of polygon i lies too close to a crossing on one of its edges.
+        std::vector<char> near[2] = {std::vector<char>(poly[0].size(), 0),
+                                     std::vector<char>(poly[1].size(), 0)};
+        const std::size_t n0 = poly[0].size(), n1 = poly[1].size();
+        for (std::size_t e = 0; e < n0; ++e) {
+            const dvec3 p = poly[0][e], d = poly[0][(e + 1) % n0] - p;
+            for (std::size_t f = 0; f < n1; ++f) {
+                const dvec3 q = poly[1][f], g = poly[1][(f + 1) % n1] - q;
+                const double denom = glm::dot(glm::cross(d, g), s_);
+                if (std::abs(denom) < 1e-300) continue;
+                const double t = glm::dot(glm::cross(q - p, g), s_) / denom;
+                const double u = glm::dot(glm::cross(q - p, d), s_) / denom;
+                if (!(t > 0.0 && t < 1.0 && u > 0.0 && u < 1.0)) continue;
+                vertices.push_back({interior_ref_pending, p + t * d, -1, -1});
+                if (t < drop_fraction) near[0][e] = 1;
+                if (t > 1.0 - drop_fraction) near[0][(e + 1) % n0] = 1;
+                if (u < drop_fraction) near[1][f] = 1;
+                if (u > 1.0 - drop_fraction) near[1][(f + 1) % n1] = 1;
+            }
+        }
+        level.crossings = static_cast<int>(vertices.size());
+        for (int i = 0; i < 2; ++i)
+            for (std::size_t k = 0; k < poly[i].size(); ++k)
+                if (!near[i][k] && strictly_outside(1 - i, poly[i][k]))
+                    vertices.push_back({interior_ref_pending, poly[i][k], i, static_cast<int>(k)});
+        double depth = 0.0;
+        level.kernel = kernel(h, depth);
+        if (!(depth > 1e-3 * std::min(children_[0].r, children_[1].r))) return false;
+        std::sort(vertices.begin(), vertices.end(), [&](const Vertex& a, const Vertex& b) {
+            return angle(a.p, level.kernel) < angle(b.p, level.kernel);
+        });
+        if (vertices.size() < 3) return false;
+        // Star-shaped, counter-clockwise, and the ellipse labels change exactly at crossings.
+        for (std::size_t v = 0; v < vertices.size(); ++v) {
+            const Vertex& a = vertices[v];
+            const Vertex& b = vertices[(v + 1) % vertices.size()];
+            if (!(glm::dot(glm::cross(a.p - level.kernel, b.p - level.kernel), s_) > 0.0))
+                return false;
+        }
+        // The ellipse label changes across an odd number of crossings and only there (an arc
+        // of the other ellipse may be too short to keep any sample: two crossings in a row).
+        std::size_t first_sample = vertices.size();
+        for (std::size_t v = 0; v < vertices.size(); ++v)
+            if (vertices[v].child >= 0) {
+                first_sample = v;
+                break;
+            }
+        if (first_sample == vertices.size()) return false;
+        int crossings_since = 0, last_child = vertices[first_sample].child;
+        for (std::size_t u = 1; u <= vertices.size(); ++u) {
+            const Vertex& v = vertices[(first_sample + u) % vertices.size()];
+            if (v.child < 0) {
+                ++crossings_since;
+                continue;
+            }
+            if ((v.child != last_child) != (crossings_since % 2 == 1)) return false;
+            last_child = v.child, crossings_since = 0;
+        }
+        for (Vertex& v : vertices)
+            v.ref = interior(v.p);
+        level.vertices = std::move(vertices);
+        return true;
+    }
+
+    // Band between two counter-clockwise contours in parallel planes, merged by angle around each
+    // contour's kernel: the advancing side is the one whose next vertex comes first.
+    void angular_band(const Level& lower, const Level& upper) {
+        auto rotated = [&](const Level& l, std::vector<double>& angles) {
+            std::vector<const Vertex*> v;
+            std::size_t start = 0;
+            double smallest = 10.0;
+            for (std::size_t i = 0; i < l.vertices.size(); ++i) {
+                const double a = angle(l.vertices[i].p, l.kernel);
+                if (a < smallest) smallest = a, start = i;
+            }
+            for (std::size_t i = 0; i < l.vertices.size(); ++i) {
+                const Vertex& x = l.vertices[(start + i) % l.vertices.size()];
+                v.push_back(&x);
+                angles.push_back(angle(x.p, l.kernel));
+            }
+            return v;
+        };
+        std::vector<double> aa, bb;
+        const auto A = rotated(lower, aa);
+        const auto B = rotated(upper, bb);
+        const std::size_t na = A.size(), nb = B.size();
+        std::size_t i = 0, j = 0;
+        while (i < na || j < nb) {
+            const double ta = i + 1 < na ? aa[i + 1] : aa[0] + two_pi;
+            const double tb = j + 1 < nb ? bb[j + 1] : bb[0] + two_pi;
+            if (j >= nb || (i < na && ta <= tb)) {
+                emit(*A[i % na], *A[(i + 1) % na], *B[j % nb]);
+                ++i;
+            } else {
+                emit(*A[i % na], *B[(j + 1) % nb], *B[j % nb]);
+                ++j;
+            }
+        }
+    }
+
+    void emit(const Vertex& a, const Vertex& b, const Vertex& c) {
+        out_.triangles.push_back({a.ref, b.ref, c.ref});
+    }
+
+    // The 1 -> 2 split: the last merged contour (exactly two crossings) against the composite
+    // contour of the separated ellipses joined by one bridge (Meyers et al. 1992). Samples of the
+    // same ruling are matched (anchors); between anchors of one ellipse a quad, over each crossing
+    // a fan from the crossing vertex across the bridge gap.
+    bool split_band(const Level& merged, const std::vector<Vertex> (&separated)[2]) {
+        const auto nl = merged.vertices.size();
+        std::vector<std::size_t> crossing_at;
+        for (std::size_t v = 0; v < nl; ++v)
+            if (merged.vertices[v].child < 0) crossing_at.push_back(v);
+        if (crossing_at.size() != 2) return false;
+        // Rotate so the outline reads: run of ellipse 0, crossing, run of ellipse 1, crossing.
+        std::size_t start = nl;
+        for (std::size_t c : crossing_at) {
+            const Vertex& after = merged.vertices[(c + 1) % nl];
+            if (after.child == 0) start = (c + 1) % nl;
+        }
+        if (start == nl) return false;
+        std::vector<const Vertex*> outline;
+        for (std::size_t v = 0; v < nl; ++v)
+            outline.push_back(&merged.vertices[(start + v) % nl]);
+        // runs[i]: sample indices of ellipse i in outline order.
+        std::vector<int> runs[2];
+        std::size_t cross_a = nl, cross_b = nl;
+        for (std::size_t v = 0; v < nl; ++v) {
+            if (outline[v]->child >= 0)
+                runs[outline[v]->child].push_back(outline[v]->sample);
+            else if (cross_a == nl)
+                cross_a = v;
+            else
+                cross_b = v;
+        }
+        if (runs[0].empty() || runs[1].empty() || cross_b != nl - 1) return false;
+        const int n[2] = {children_[0].n, children_[1].n};
+        for (int i = 0; i < 2; ++i)
+            for (std::size_t t = 1; t < runs[i].size(); ++t)
+                if ((runs[i][t - 1] + 1) % n[i] != runs[i][t]) return false;
+        // Bridge ends: the sample of each ellipse hidden at the merged level that is nearest to
+        // the other child; without hidden samples, the run's last sample.
+        int bridge[2];
+        for (int i = 0; i < 2; ++i) {
+            const int hidden = n[i] - static_cast<int>(runs[i].size());
+            bridge[i] = runs[i].back();
+            double nearest = std::numeric_limits<double>::infinity();
+            for (int u = 1; u <= hidden; ++u) {
+                const int k = (runs[i].back() + u) % n[i];
+                const double d = cylinder_distance(children_[1 - i],
+                                                   separated[i][static_cast<std::size_t>(k)].p);
+                if (d < nearest) nearest = d, bridge[i] = k;
+            }
+        }
+        // Composite: ellipse 0 from its bridge end round to it again, then ellipse 1 likewise.
+        std::vector<const Vertex*> composite;
+        for (int i = 0; i < 2; ++i)
+            for (int u = 0; u <= n[i]; ++u)
+                composite.push_back(
+                    &separated[i][static_cast<std::size_t>((bridge[i] + u) % n[i])]);
+        const std::size_t nc = composite.size();
+        auto position = [&](int i, int k) {
+            int u = ((k - bridge[i]) % n[i] + n[i]) % n[i];
+            if (u == 0) u = n[i];
+            return static_cast<std::size_t>(i == 0 ? u : n[0] + 1 + u);
+        };
+        auto quad = [&](const Vertex& a0, const Vertex& a1, const Vertex& b0, const Vertex& b1) {
+            if (glm::length(a1.p - b0.p) <= glm::length(a0.p - b1.p)) {
+                emit(a0, a1, b0);
+                emit(b0, a1, b1);
+            } else {
+                emit(a0, b1, b0);
+                emit(a0, a1, b1);
+            }
+        };
+        auto fan = [&](const Vertex& from, const Vertex& crossing, const Vertex& to, std::size_t p0,
+                       std::size_t p1) {
+            emit(from, crossing, *composite[p0]);
+            for (std::size_t p = p0; p != p1; p = (p + 1) % nc)
+                emit(crossing, *composite[(p + 1) % nc], *composite[p]);
+            emit(crossing, to, *composite[p1]);
+        };
+        std::size_t v = 0;
+        for (int i = 0; i < 2; ++i) {
+            const auto& run = runs[i];
+            for (std::size_t t = 0; t + 1 < run.size(); ++t) {
+                const std::size_t p = position(i, run[t]);
+                if (position(i, run[t + 1]) != p + 1) return false;
+                quad(*outline[v + t], *outline[v + t + 1], *composite[p], *composite[p + 1]);
+            }
+            v += run.size();
+            const Vertex& crossing = *outline[v];
+            const Vertex& to = *outline[(v + 1) % nl];
+            const std::size_t p0 = position(i, run.back());
+            const std::size_t p1 = position(1 - i, runs[1 - i].front());
+            if (i == 0 && !(p1 > p0)) return false;
+            fan(*outline[v - 1], crossing, to, p0, p1);
+            ++v;
+        }
+        return true;
+    }
+
+private:
+    static constexpr VertexRef interior_ref_pending{VertexRef::interior_ring, -1};
+    std::span<const KnotBranch> branches_;
+    dvec3 s_, axis_x_, axis_y_;
+    const Child (&children_)[2];
+    KnotPatch& out_;
+};
+
+} // namespace
+
+bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
+                      const KnotOptions& options, double radius_scale, KnotPatch& out) {
+    if (branches.size() != 3) return false; // binary forks; k >= 3 goes to the hull (docs)
+    const dvec3 s = -branches[0].axis;
+    const double min_cos = std::cos(options.sweep_max_angle_deg * pi / 180.0);
+    Child children[2];
+    for (int i = 0; i < 2; ++i) {
+        const KnotBranch& b = branches[static_cast<std::size_t>(i + 1)];
+        Child& ch = children[i];
+        ch.d = b.axis, ch.e1 = b.e1, ch.e2 = b.e2, ch.r = b.radius * radius_scale;
+        ch.c = glm::dot(b.axis, s), ch.n = b.vertices, ch.branch = i + 1;
+        if (!(ch.c >= min_cos)) return false;
+    }
+    const double h_sep = separation_height(children[0], children[1], s);
+    if (!std::isfinite(h_sep) || !(h_sep > 0.0)) return false;
+    const double r_min = std::min(children[0].r, children[1].r);
+    const double r_parent = branches[0].radius * radius_scale;
+    const double interval = std::max(options.interval, 1e-3) * r_min;
+
+    // Levels: equally spaced from the knot centre to just below the separation height.
+    const double gap_wanted = 0.5 * interval;
+    const double top_wanted = h_sep - std::min(gap_wanted, 0.25 * h_sep);
+    int steps = std::max(1, static_cast<int>(std::ceil(top_wanted / interval)));
+    steps = std::min(steps, std::max(1, options.max_levels));
+    const double spacing = top_wanted / steps;
+    const double gap = std::min(0.5 * spacing, 0.25 * h_sep);
+    const double h_top = h_sep - gap, h_split = h_sep + gap;
+
+    // Ring offsets: the parent's just below the centre, each child's beyond the split plane.
+    KnotPatch patch;
+    patch.kind = KnotKind::sweep;
+    patch.radius_scale = radius_scale;
+    patch.ring_offset.assign(3, 0.0);
+    patch.ring_offset[0] =
+        std::min(std::max(spacing, 0.25 * r_parent), 0.5 * branches[0].max_offset);
+    for (int i = 0; i < 2; ++i) {
+        const Child& ch = children[i];
+        double lambda = -std::numeric_limits<double>::infinity();
+        for (int k = 0; k < ch.n; ++k)
+            lambda = std::max(lambda, ruling_lambda(ch, s, two_pi * k / ch.n, h_split));
+        const double t = lambda + std::max(0.5 * ch.r, spacing);
+        if (!(t <= branches[static_cast<std::size_t>(i + 1)].max_offset)) return false;
+        patch.ring_offset[static_cast<std::size_t>(i + 1)] = t;
+    }
+
+    SweepBuilder sweep(branches, s, children, patch);
+    constexpr double drop_fraction = 0.25;
+    // The parent ring as the lowest contour (counter-clockwise about s: decreasing k).
+    Level lower;
+    lower.kernel = -patch.ring_offset[0] * s;
+    for (int k = branches[0].vertices - 1; k >= 0; --k)
+        lower.vertices.push_back(
+            {{0, k},
+             ring_vertex(dvec3(0.0), branches[0], patch.ring_offset[0], radius_scale, k),
+             -1,
+             -1});
+    // (Not at the centre itself: there the slices of a symmetric fork coincide.)
+    for (int j = 1; j <= steps; ++j) {
+        const double h = (j == steps) ? h_top : spacing * j;
+        Level level;
+        if (!sweep.merged_level(h, drop_fraction, level)) return false;
+        sweep.angular_band(lower, level);
+        lower = std::move(level);
+    }
+    // The separated ellipses at the split plane, and the children's rings.
+    std::vector<Vertex> separated[2];
+    for (int i = 0; i < 2; ++i)
+        for (int k = 0; k < children[i].n; ++k) {
+            const dvec3 p = slice_point(children[i], s, two_pi * k / children[i].n, h_split);
+            separated[i].push_back({sweep.interior(p), p, i, k});
+        }
+    if (!sweep.split_band(lower, separated)) return false;
+    for (int i = 0; i < 2; ++i) {
+        const int n = children[i].n;
+        const auto b = static_cast<std::int32_t>(i + 1);
+        for (int k = 0; k < n; ++k) {
+            const int k1 = (k + 1) % n;
+            const VertexRef e0 = separated[i][static_cast<std::size_t>(k)].ref;
+            const VertexRef e1 = separated[i][static_cast<std::size_t>(k1)].ref;
+            patch.triangles.push_back({e0, e1, VertexRef{b, k}});
+            patch.triangles.push_back({VertexRef{b, k}, e1, VertexRef{b, k1}});
+        }
+    }
+    // Interior vertices were built relative to the centre.
+    for (dvec3& p : patch.interior)
+        p += centre;
+    patch.inserted_contours = steps + 1;
+    patch.separation_height = h_sep;
+    out = std::move(patch);
+    return true;
+}
+
 } // namespace ramus::knot

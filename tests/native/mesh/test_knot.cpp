@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <random>
 #include <string>
@@ -136,6 +137,7 @@ struct Case {
 struct GridResult {
     int cases = 0, failures = 0;
     std::map<std::string, int> kinds;
+    std::map<std::string, double> kind_min_angle;
     long self_intersections = 0;
     double min_angle = 180.0;
     double worst_share_under_10 = 0.0;
@@ -236,7 +238,7 @@ void run_grid(const KnotOptions& options, const char* label) {
     std::printf("[%s] cases %d failures %d self-intersecting pairs %ld patch min angle %.2f deg;",
                 label, result.cases, result.failures, result.self_intersections, result.min_angle);
     for (const auto& [kind, count] : result.kinds)
-        std::printf(" %s %d", kind.c_str(), count);
+        std::printf(" %s %d (min angle %.2f)", kind.c_str(), count, result.kind_min_angle[kind]);
     std::printf("\n");
     EXPECT_EQ(result.failures, 0);
 }
@@ -249,6 +251,63 @@ TEST(Knot, HullStressGrid) {
 
 TEST(Knot, StressGrid) {
     run_grid(KnotOptions{}, "default");
+}
+
+} // namespace
+} // namespace ramus::test
+namespace ramus::test {
+namespace {
+
+// Lluch et al. §2.3: the more the children lean towards the parent's axis (the steeper they are
+// against the parent contour's plane), the later they separate and the more contours the interval
+// refinement inserts, for the same interval.
+TEST(Knot, SteeperChildrenGetMoreContours) {
+    int previous = 1 << 30;
+    std::printf("fork angle -> inserted contours (interval 0.25, radius ratio 0.7):");
+    for (double angle : {10.0, 20.0, 30.0, 45.0, 60.0, 80.0, 100.0, 120.0}) {
+        const std::vector<KnotBranch> branches = {branch({0, 0, -1}, 0.2, 16, 0.0),
+                                                  branch(direction(angle / 2, 0), 0.2, 16, 0.4),
+                                                  branch(direction(angle / 2, 180), 0.14, 13, 1.1)};
+        const KnotPatch patch = knot::build_knot(dvec3(0.0), branches);
+        ASSERT_EQ(patch.kind, KnotKind::sweep) << angle;
+        std::printf(" %g:%d", angle, patch.inserted_contours);
+        EXPECT_LE(patch.inserted_contours, previous) << angle;
+        previous = patch.inserted_contours;
+    }
+    std::printf("\n");
+    // And not just weakly: a narrow fork needs several times the contours of a wide one.
+    const auto contours = [](double angle) {
+        const std::vector<KnotBranch> branches = {branch({0, 0, -1}, 0.2, 16, 0.0),
+                                                  branch(direction(angle / 2, 0), 0.2, 16, 0.4),
+                                                  branch(direction(angle / 2, 180), 0.14, 13, 1.1)};
+        return knot::build_knot(dvec3(0.0), branches).inserted_contours;
+    };
+    EXPECT_GE(contours(15.0), 3 * contours(90.0));
+}
+
+TEST(Knot, RingsAreSharedExactly) {
+    // ring_vertex is the one formula: the patch's ring vertices are the tube's, bit for bit.
+    const std::vector<KnotBranch> branches = {branch({0, 0, -1}, 0.2, 8, 0.3),
+                                              branch(direction(20, 0), 0.15, 7, 0.1),
+                                              branch(direction(25, 180), 0.1, 6, 0.9)};
+    const KnotPatch patch = knot::build_knot(dvec3(1, 2, 3), branches);
+    for (const auto& f : patch.triangles)
+        for (const auto& v : f)
+            if (v.ring >= 0) {
+                const auto b = static_cast<std::size_t>(v.ring);
+                EXPECT_EQ(knot::patch_vertex(dvec3(1, 2, 3), branches, patch, v),
+                          knot::ring_vertex(dvec3(1, 2, 3), branches[b], patch.ring_offset[b],
+                                            patch.radius_scale, v.index));
+            }
+}
+
+TEST(Knot, RejectsMalformedBranches) {
+    std::vector<KnotBranch> branches = {branch({0, 0, -1}, 0.2, 8, 0.0)};
+    EXPECT_THROW(knot::build_knot(dvec3(0.0), branches), std::invalid_argument);
+    branches.push_back(branch({0, 0, 1}, 0.2, 2, 0.0));
+    EXPECT_THROW(knot::build_knot(dvec3(0.0), branches), std::invalid_argument);
+    branches.back() = branch({0, 0, 1}, 0.0, 8, 0.0);
+    EXPECT_THROW(knot::build_knot(dvec3(0.0), branches), std::invalid_argument);
 }
 
 } // namespace

@@ -165,7 +165,7 @@ void judge(const Case& c, const KnotOptions& options, GridResult& result, bool v
     const bool ok = check.contract_ok(1) && check.self_intersections == 0;
     if (!ok) ++result.failures;
     EXPECT_TRUE(ok) << c.name << " kind " << knot::to_string(patch.kind) << ": " << check.summary();
-    if (verbose)
+    if (verbose || std::getenv("RAMUS_KNOT_VERBOSE"))
         std::printf("%-48s %-5s levels %3d tris %5zu min_angle %6.2f\n", c.name.c_str(),
                     knot::to_string(patch.kind), patch.inserted_contours, s.patch_triangles,
                     s.patch_min_angle);

@@ -105,7 +105,7 @@ int run_mesh(int argc, char** argv) {
     add_derive_options(parser, options.derive);
     parser.add({"--resolution", "R",
                 "vertices of the thickest ring (default 8, at least 3); thinner rings get "
-                "R*sqrt(r/r_max)",
+                "R*sqrt(r/r_max), at least R/2",
                 [&](std::string_view v) {
                     const auto r = parse_unsigned("--resolution", v);
                     if (r < 3 || r > 4096)

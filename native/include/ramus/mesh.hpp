@@ -32,7 +32,8 @@ struct Mesh {
 
 struct MeshOptions {
     // Vertices of the thickest ring of each piece; thinner rings get
-    // clamp(round(resolution * sqrt(r / r_max)), 3, resolution). At least 3.
+    // clamp(round(resolution * sqrt(r / r_max)), max(3, ceil(resolution / 2)), resolution).
+    // At least 3.
     int resolution = 8;
     // Refuses (LimitError) before allocating a mesh with more triangles than this.
     std::uint64_t max_triangles = 100'000'000;

@@ -109,10 +109,14 @@ dvec3 excursion(const Ring& ring, const dvec3& axis) {
     return tilted - glm::dot(tilted, axis) * axis;
 }
 
+// Thin branches get fewer vertices, but never fewer than half the resolution: trees whose widths
+// shrink geometrically (ABOP's wr = 0.707 per step) would otherwise mesh almost every twig as a
+// triangular prism, and the resolution setting would stop mattering.
 int ring_count_for(double radius, double piece_max_radius, int resolution) {
     if (!(piece_max_radius > 0.0)) return resolution;
     const double n = std::round(resolution * std::sqrt(std::min(1.0, radius / piece_max_radius)));
-    return std::clamp(static_cast<int>(n), 3, resolution);
+    const int fewest = std::max(3, (resolution + 1) / 2);
+    return std::clamp(static_cast<int>(n), fewest, resolution);
 }
 
 class TriangleSink {

@@ -55,7 +55,7 @@ TEST(MeshDirect, SingleSegmentIsAClosedTube) {
 TEST(MeshDirect, ResolutionRuleThinsRingsBySquareRootOfRadius) {
     SkeletonBuilder b;
     const NodeId r = b.root({0, 0, 0}, 1.0);
-    const NodeId a = b.to(r, {0, 0, 1}, 0.25);
+    const NodeId a = b.to(r, {0, 0, 1}, 0.64);
     b.to(a, {0, 0, 2}, 0.0001);
     const Skeleton s = b.done();
     MeshOptions options;
@@ -65,8 +65,13 @@ TEST(MeshDirect, ResolutionRuleThinsRingsBySquareRootOfRadius) {
     for (NodeId n : mesh.node)
         ++per_node[n];
     EXPECT_EQ(per_node[0], 12u + 1u); // ring + root fan centre
-    EXPECT_EQ(per_node[1], 6u);       // round(12 * sqrt(0.25))
-    EXPECT_EQ(per_node[2], 3u + 1u);  // the floor of 3, + tip apex
+    EXPECT_EQ(per_node[1], 10u);      // round(12 * sqrt(0.64)) = round(9.6)
+    EXPECT_EQ(per_node[2], 6u + 1u);  // the floor of half the resolution, + tip apex
+    options.resolution = 5;
+    std::size_t low[3] = {0, 0, 0};
+    for (NodeId n : mesh_direct(s, options).node)
+        ++low[n];
+    EXPECT_EQ(low[2], 3u + 1u); // ceil(5 / 2) = 3
 }
 
 TEST(MeshDirect, BendsIncludingSharpOnesNeverCrossRings) {

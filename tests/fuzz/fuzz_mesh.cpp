@@ -8,11 +8,11 @@
 #include <cstdlib>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    if (size < 1) return 0;
-    // The first byte picks the resolution so the fuzzer explores ring sizes too.
-    const int resolution = 3 + data[0] % 14;
+    // The input's length picks the resolution, so the fuzzer explores ring sizes too while every
+    // seed stays a plain grammar file.
+    const int resolution = 3 + static_cast<int>(size % 14);
     try {
-        const auto grammar = ramus::Grammar::parse(ramus::fuzz::as_text(data + 1, size - 1),
+        const auto grammar = ramus::Grammar::parse(ramus::fuzz::as_text(data, size),
                                                    "fuzz.l", nullptr, ramus::fuzz::small_limits());
         const auto options = ramus::fuzz::small_derivation(grammar);
         const auto derivation = ramus::derive(grammar, options);

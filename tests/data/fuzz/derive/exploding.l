@@ -1,0 +1,4 @@
+derivation length: 40
+axiom: A
+A --> AAAAAAAA[A]
+endlsystem

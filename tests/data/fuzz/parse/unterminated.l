@@ -1,0 +1,3 @@
+axiom: A(1
+/* unterminated comment
+A(x) : x > --> B(

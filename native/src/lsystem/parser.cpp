@@ -227,10 +227,16 @@ private:
     struct DepthGuard {
         Parser& p;
         DepthGuard(Parser& parser, std::size_t column) : p(parser) {
-            if (++p.depth_ > p.limits_.max_expression_depth)
-                fail(column, "expression nested deeper than " +
-                                 std::to_string(p.limits_.max_expression_depth) +
-                                 " levels (raise the limit with --max-expression-depth)");
+            // A limit, not a grammar error (exit status 3), but it still names the place.
+            if (++p.depth_ > p.limits_.max_expression_depth) {
+                const Diagnostic where =
+                    p.make(p.line_index_, column, "", Diagnostic::Severity::error);
+                throw LimitError("expression nesting depth", p.limits_.max_expression_depth,
+                                 "at " + where.file + ":" + std::to_string(where.line) + ":" +
+                                     std::to_string(where.column) +
+                                     "; raise the limit with --max-expression-depth (Python: "
+                                     "max_expression_depth=)");
+            }
         }
         ~DepthGuard() { --p.depth_; }
     };

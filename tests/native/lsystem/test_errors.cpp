@@ -82,21 +82,29 @@ TEST(Errors, Statements) {
     expect_error("tropism: T: 0 0\naxiom: A\n", 1, 16, "expected a number");
 }
 
-TEST(Errors, ExpressionDepthLimit) {
+TEST(Errors, ExpressionDepthIsALimitThatNamesThePlace) {
     ramus::Limits limits;
     limits.max_expression_depth = 8;
+    auto limit_message = [](const std::string& text, const ramus::Limits& l) -> std::string {
+        try {
+            (void)ramus::Grammar::parse(text, "deep.l", nullptr, l);
+        } catch (const ramus::LimitError& e) {
+            EXPECT_EQ(e.limit(), "expression nesting depth");
+            return e.what();
+        }
+        return "";
+    };
     std::string deep = "axiom: A(" + std::string(20, '(') + "1" + std::string(20, ')') + ")\n";
-    const auto errors = errors_of(deep, limits);
-    ASSERT_EQ(errors.size(), 1u);
-    EXPECT_EQ(errors[0].line, 1);
-    EXPECT_NE(errors[0].message.find("--max-expression-depth"), std::string::npos);
+    const std::string message = limit_message(deep, limits);
+    EXPECT_NE(message.find("deep.l:1:"), std::string::npos) << message;
+    EXPECT_NE(message.find("--max-expression-depth"), std::string::npos) << message;
     // Deep nesting within the limit is fine, and the default limit stops a hostile file.
     EXPECT_TRUE(errors_of("axiom: A(((((1)))))\n", limits).empty());
     std::string hostile =
         "axiom: A(" + std::string(100000, '(') + "1" + std::string(100000, ')') + ")\n";
-    ASSERT_EQ(errors_of(hostile).size(), 1u);
+    EXPECT_NE(limit_message(hostile, {}), "");
     std::string unary = "axiom: A(" + std::string(100000, '-') + "1)\n";
-    ASSERT_EQ(errors_of(unary).size(), 1u);
+    EXPECT_NE(limit_message(unary, {}), "");
 }
 
 TEST(Errors, AllErrorsInOnePass) {

@@ -11,6 +11,7 @@
 #include "ramus/error.hpp"
 #include "ramus/limits.hpp"
 #include "ramus/lsystem.hpp"
+#include "ramus/turtle.hpp"
 #if __has_include("ramus/pipeline.hpp")
 #include "ramus/pipeline.hpp"
 #define RAMUS_HAVE_PIPELINE 1
@@ -703,6 +704,85 @@ PyObject* grow(PyObject*, PyObject*, PyObject*) {
 #endif
 
 // ---------------------------------------------------------------------------------------------
+// skeleton(): the turtle's node tree (what the mesher meshes), for other mesher tools such as
+// Blender's Skin modifier (scripts/bench_skin.py) and for inspection.
+
+struct SkeletonResult {
+    std::vector<float> positions, radius;
+    std::vector<std::int32_t> parents, branch_order;
+    std::vector<ramus::Diagnostic> warnings;
+    std::uint32_t steps = 0;
+    std::uint64_t seed = 0;
+    std::uint64_t modules = 0;
+};
+
+PyObject* skeleton(PyObject* module, PyObject* args, PyObject* kwargs) {
+    ModuleState* st = state_of(module);
+    static const char* keywords[] = {
+        "grammar",          "steps",          "seed",      "width_scale",
+        "max_modules",      "max_parameters", "max_steps", "max_expression_depth",
+        "max_branch_depth", "max_nodes",      "cancel",    "progress",
+        "filename",         nullptr};
+    const char* text = nullptr;
+    Py_ssize_t length = 0;
+    PyObject* width_scale = Py_None;
+    const char* filename = "<grammar>";
+    RawCommon raw;
+    if (!PyArg_ParseTupleAndKeywords(
+            args, kwargs, "s#|$OOOOOOOOOOOs:skeleton", const_cast<char**>(keywords), &text, &length,
+            &raw.steps, &raw.seed, &width_scale, &raw.max_modules, &raw.max_parameters,
+            &raw.max_steps, &raw.max_expression_depth, &raw.max_branch_depth, &raw.max_nodes,
+            &raw.cancel, &raw.progress, &filename))
+        return nullptr;
+    CommonArgs common;
+    if (!take_text(text, length, filename, common) || !convert_common(st, raw, common))
+        return nullptr;
+    ramus::InterpretOptions interpret;
+    if (!to_positive(width_scale, "width_scale", interpret.width_scale)) return nullptr;
+    if (common.max_nodes) interpret.max_nodes = *common.max_nodes;
+    interpret.limits = common.derive.limits;
+    interpret.control = common.derive.control;
+
+    SkeletonResult r;
+    Failure failure;
+    PyThreadState* thread = PyEval_SaveThread();
+    guarded(failure, [&] {
+        const ramus::Grammar grammar =
+            ramus::Grammar::parse(common.text, common.filename, &r.warnings, common.derive.limits);
+        const ramus::Derivation derivation = ramus::derive(grammar, common.derive);
+        const ramus::Skeleton tree =
+            ramus::interpret(ramus::drawn_word(grammar, derivation.word, common.derive),
+                             grammar.symbols(), grammar.turtle(), interpret);
+        r.steps = derivation.steps;
+        r.seed = derivation.seed;
+        r.modules = derivation.word.size();
+        r.positions = to_vector<float>(tree.position);
+        r.radius = to_vector<float>(tree.radius);
+        r.parents = tree.parent; // NodeId is int32; no_node is -1
+        r.branch_order = to_vector<std::int32_t>(tree.branch_order);
+    });
+    PyEval_RestoreThread(thread);
+    if (failure.kind != Failure::Kind::none) return raise(st, failure);
+
+    PyObject* d = PyDict_New();
+    if (d == nullptr) return nullptr;
+    const bool ok = put(d, "positions", make_array(st, "f", r.positions)) &&
+                    put(d, "parents", make_array(st, "i", r.parents)) &&
+                    put(d, "radius", make_array(st, "f", r.radius)) &&
+                    put(d, "branch_order", make_array(st, "i", r.branch_order)) &&
+                    put(d, "node_count", PyLong_FromSize_t(r.radius.size())) &&
+                    put(d, "warnings", warnings_list(r.warnings)) &&
+                    put(d, "steps", PyLong_FromUnsignedLong(r.steps)) &&
+                    put(d, "seed", PyLong_FromUnsignedLongLong(r.seed)) &&
+                    put(d, "modules", PyLong_FromUnsignedLongLong(r.modules));
+    if (!ok) {
+        Py_DECREF(d);
+        return nullptr;
+    }
+    return d;
+}
+
+// ---------------------------------------------------------------------------------------------
 // derive() and check()
 
 PyObject* derive(PyObject* module, PyObject* args, PyObject* kwargs) {
@@ -805,6 +885,12 @@ PyMethodDef module_methods[] = {
      "branch_order (array 'i') per vertex, instances (dict of arrays), stats (dict), warnings\n"
      "(list of str), steps, seed, modules. None keeps the grammar's or the core's default.\n"
      "Raises GrammarError, LimitError, CancelledError, ValueError, MemoryError."},
+    {"skeleton", as_cfunction(skeleton), METH_VARARGS | METH_KEYWORDS,
+     "skeleton(grammar, *, steps=None, seed=None, width_scale=None, max_modules=None, ...,\n"
+     "         max_nodes=None, cancel=None, progress=None, filename='<grammar>')\n--\n\n"
+     "The turtle's node tree, before meshing: a dict of positions (array 'f', x y z per node),\n"
+     "parents (array 'i', -1 for a piece's root), radius (array 'f'), branch_order (array 'i'),\n"
+     "node_count, warnings, steps, seed, modules. A node's segment runs from its parent to it."},
     {"derive", as_cfunction(derive), METH_VARARGS | METH_KEYWORDS,
      "derive(grammar, *, steps=None, seed=None, drawn=False, ..., filename='<grammar>')\n--\n\n"
      "The derived word as `ramus derive` prints it (after the homomorphism when drawn)."},

@@ -130,6 +130,28 @@ class ModuleTest(unittest.TestCase):
                             _ramus.derive(STOCHASTIC, steps=3, seed=12))
         self.assertNotEqual(a["positions"].tobytes(), c["positions"].tobytes())
 
+    def test_skeleton(self):
+        # F F[+F]... : one piece, a root and one node per drawn segment, parents before children.
+        s = _ramus.skeleton("axiom: !(2)F[+F]F\nendlsystem\n", width_scale=0.5)
+        self.assertEqual(s["node_count"], 4)
+        self.assertEqual(list(s["parents"]), [-1, 0, 1, 1])
+        self.assertIsInstance(s["positions"], array.array)
+        self.assertEqual((s["positions"].typecode, s["parents"].typecode, s["radius"].typecode),
+                         ("f", "i", "f"))
+        self.assertEqual(len(s["positions"]), 12)
+        self.assertEqual(list(s["positions"][3:6]), [0.0, 0.0, 1.0])
+        self.assertEqual(list(s["radius"]), [0.5] * 4)  # width 2 / 2 * width scale 0.5
+        self.assertEqual(list(s["branch_order"]), [0, 0, 1, 0])
+        a = _ramus.skeleton(STOCHASTIC, steps=3, seed=11)
+        b = _ramus.skeleton(STOCHASTIC, steps=3, seed=11)
+        self.assertEqual(a["positions"].tobytes(), b["positions"].tobytes())
+        with self.assertRaises(_ramus.GrammarError):
+            _ramus.skeleton("axiom: F(\nendlsystem\n")
+        with self.assertRaises(_ramus.LimitError):
+            _ramus.skeleton(EXPLODING, steps=6, max_nodes=10)
+        with self.assertRaises(ValueError):
+            _ramus.skeleton(PLANT, width_scale=-1.0)
+
     def test_derive(self):
         self.assertEqual(_ramus.derive(EXPLODING, steps=3), "FFFFFFFF")
         self.assertEqual(_ramus.derive("axiom: A(1)\nA(x) --> A(x*2)B\nendlsystem\n", steps=2),

@@ -39,18 +39,23 @@ private:
 };
 
 // A configured limit was reached (modules, parameters, steps, nodes...). The message names the
-// limit and how to raise it; it is raised before the memory is committed.
+// limit and how to raise it; it is raised before the memory is committed. `option` is the
+// limit's machine-readable name: the Python keyword (`max_modules`), whose CLI flag is the same
+// with dashes (`--max-modules`).
 class LimitError : public Error {
 public:
-    LimitError(std::string limit, std::uint64_t value, std::string how_to_raise);
+    LimitError(std::string limit, std::uint64_t value, std::string how_to_raise,
+               std::string option = {});
     const std::string& limit() const noexcept { return limit_; }
     std::uint64_t value() const noexcept { return value_; }
     const std::string& how_to_raise() const noexcept { return how_to_raise_; }
+    const std::string& option() const noexcept { return option_; }
 
 private:
     std::string limit_;
     std::uint64_t value_;
     std::string how_to_raise_;
+    std::string option_;
 };
 
 // The caller's cancel flag was set while work was in progress.

@@ -34,8 +34,10 @@ static std::string join_diagnostics(const std::vector<Diagnostic>& diagnostics) 
 GrammarError::GrammarError(std::vector<Diagnostic> diagnostics)
     : Error(join_diagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
 
-LimitError::LimitError(std::string limit, std::uint64_t value, std::string how_to_raise)
+LimitError::LimitError(std::string limit, std::uint64_t value, std::string how_to_raise,
+                       std::string option)
     : Error("limit reached: " + limit + " (" + std::to_string(value) + "); " + how_to_raise),
-      limit_(std::move(limit)), value_(value), how_to_raise_(std::move(how_to_raise)) {}
+      limit_(std::move(limit)), value_(value), how_to_raise_(std::move(how_to_raise)),
+      option_(std::move(option)) {}
 
 } // namespace ramus

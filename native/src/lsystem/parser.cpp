@@ -235,7 +235,8 @@ private:
                                  "at " + where.file + ":" + std::to_string(where.line) + ":" +
                                      std::to_string(where.column) +
                                      "; raise the limit with --max-expression-depth (Python: "
-                                     "max_expression_depth=)");
+                                     "max_expression_depth=)",
+                                 "max_expression_depth");
             }
         }
         ~DepthGuard() { --p.depth_; }

@@ -117,12 +117,14 @@ public:
             throw LimitError("modules in one word", limits_.max_modules,
                              std::string(what_) + " " + std::to_string(step_) +
                                  " would make a longer word; raise the limit with --max-modules "
-                                 "or derive fewer steps (--steps)");
+                                 "or derive fewer steps (--steps)",
+                             "max_modules");
         if (parameters > max_parameters_)
             throw LimitError("parameters in one word", max_parameters_,
                              std::string(what_) + " " + std::to_string(step_) +
                                  " would need more; raise the limit with --max-parameters "
-                                 "or derive fewer steps (--steps)");
+                                 "or derive fewer steps (--steps)",
+                             "max_parameters");
     }
 
 private:
@@ -181,7 +183,8 @@ private:
                 if (open_stack_.size() > limits_.max_branch_depth)
                     throw LimitError("branch depth", limits_.max_branch_depth,
                                      "the word nests '[' deeper; raise the limit with "
-                                     "--max-branch-depth");
+                                     "--max-branch-depth",
+                                     "max_branch_depth");
             } else if (s == g_.close && !open_stack_.empty()) {
                 match_[i] = open_stack_.back();
                 match_[open_stack_.back()] = static_cast<std::uint32_t>(i);
@@ -383,7 +386,8 @@ void check_branch_depth(const GrammarData& g, const Word& w, const Limits& limit
             if (++depth > limits.max_branch_depth)
                 throw LimitError("branch depth", limits.max_branch_depth,
                                  "the word nests '[' deeper; raise the limit with "
-                                 "--max-branch-depth");
+                                 "--max-branch-depth",
+                                 "max_branch_depth");
         } else if (s == g.close && depth > 0) {
             --depth;
         }
@@ -407,7 +411,8 @@ Derivation derive(const Grammar& grammar, const DeriveOptions& options) {
     if (steps > options.limits.max_steps)
         throw LimitError("derivation steps", options.limits.max_steps,
                          std::to_string(steps) +
-                             " steps were asked for; raise the limit with --max-steps");
+                             " steps were asked for; raise the limit with --max-steps",
+                         "max_steps");
     Derivation result;
     result.seed = seed_of(g, options);
     Random random(result.seed);

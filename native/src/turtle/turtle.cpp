@@ -123,7 +123,7 @@ struct PendingRoot {
 void check_node_limit(std::size_t nodes, std::uint64_t max_nodes) {
     if (nodes >= max_nodes)
         throw LimitError("nodes in the skeleton", max_nodes,
-                         "raise the limit with --max-nodes (Python: max_nodes=)");
+                         "raise the limit with --max-nodes (Python: max_nodes=)", "max_nodes");
 }
 
 double parameter_or(std::span<const double> params, double fallback) {
@@ -147,7 +147,8 @@ Skeleton interpret(const Word& drawn, const SymbolTable& symbols, const TurtleSe
     if (segments > options.max_nodes)
         throw LimitError("nodes in the skeleton", options.max_nodes,
                          "the word draws " + std::to_string(segments) +
-                             " segments; raise the limit with --max-nodes (Python: max_nodes=)");
+                             " segments; raise the limit with --max-nodes (Python: max_nodes=)",
+                         "max_nodes");
     // Each drawn segment adds a node, each piece one root on top.
 
     Skeleton skeleton;
@@ -276,7 +277,8 @@ Skeleton interpret(const Word& drawn, const SymbolTable& symbols, const TurtleSe
             if (stack.size() >= options.limits.max_branch_depth)
                 throw LimitError("branch nesting depth", options.limits.max_branch_depth,
                                  "raise the limit with --max-branch-depth (Python: "
-                                 "max_branch_depth=)");
+                                 "max_branch_depth=)",
+                                 "max_branch_depth");
             stack.push_back(state);
             ++state.depth;
             break;

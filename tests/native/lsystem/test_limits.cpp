@@ -29,6 +29,7 @@ TEST(Limits, ExplodingGrammarFailsFastWithTheFlagName) {
     } catch (const ramus::LimitError& e) {
         message = e.what();
         EXPECT_EQ(e.value(), ramus::Limits{}.max_modules);
+        EXPECT_EQ(e.option(), "max_modules");
     }
     EXPECT_NE(message.find("--max-modules"), std::string::npos) << message;
     EXPECT_NE(message.find("step 9"), std::string::npos) << message; // 8^9 > 50 million
@@ -76,6 +77,7 @@ TEST(Limits, Parameters) {
     } catch (const ramus::LimitError& e) {
         EXPECT_NE(std::string(e.what()).find("--max-parameters"), std::string::npos);
         EXPECT_EQ(e.value(), 100u);
+        EXPECT_EQ(e.option(), "max_parameters");
     }
     o.steps = 5; // 32 modules, 64 parameters
     EXPECT_EQ(ramus::derive(g, o).word.parameter_count(), 64u);
@@ -88,6 +90,7 @@ TEST(Limits, Steps) {
         FAIL() << "no LimitError";
     } catch (const ramus::LimitError& e) {
         EXPECT_NE(std::string(e.what()).find("--max-steps"), std::string::npos);
+        EXPECT_EQ(e.option(), "max_steps");
     }
     ramus::DeriveOptions o;
     o.limits.max_steps = 10;
@@ -109,6 +112,7 @@ TEST(Limits, BranchDepth) {
         FAIL() << "no LimitError";
     } catch (const ramus::LimitError& e) {
         EXPECT_NE(std::string(e.what()).find("--max-branch-depth"), std::string::npos);
+        EXPECT_EQ(e.option(), "max_branch_depth");
     }
     // The context matcher checks it too.
     const auto c = ramus::Grammar::parse("axiom: A\nA --> [FA]\nF < A --> A\n");

@@ -231,6 +231,7 @@ TEST(Turtle, LimitsStopBeforeCommittingMemory) {
         FAIL() << "expected a LimitError";
     } catch (const ramus::LimitError& e) {
         EXPECT_NE(std::string(e.what()).find("--max-nodes"), std::string::npos);
+        EXPECT_EQ(e.option(), "max_nodes");
     }
     WordBuilder deep;
     for (int i = 0; i < 40; ++i) deep("[");

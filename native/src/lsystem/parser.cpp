@@ -191,7 +191,13 @@ private:
                 continue;
             }
             if (c == '/' && i + 1 < text.size() && text[i + 1] == '/') {
-                // to the end of the line
+                // To the end of the line. Right after a module it is most likely ABOP's "//"
+                // (two rolls) pasted from a cpfg file, which this language reads as a comment.
+                if (warnings_ && !current.empty() && !is_space(current.back()))
+                    warnings_->push_back(make(lines_.size(), current.size(),
+                                              "'//' starts a comment that runs to the end of the "
+                                              "line; for two rolls write '/ /' or '/(2*angle)'",
+                                              Diagnostic::Severity::warning));
                 while (i + 1 < text.size() && text[i + 1] != '\n')
                     current_source += text[++i];
                 continue;

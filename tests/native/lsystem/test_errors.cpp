@@ -169,6 +169,16 @@ TEST(Errors, Warnings) {
     EXPECT_EQ(lines, (std::vector<int>{1, 2, 4}));
 }
 
+TEST(Errors, DoubleSlashAfterAModuleWarnsAboutCpfgRolls) {
+    std::vector<ramus::Diagnostic> warnings;
+    const auto g = ramus::Grammar::parse("axiom: F//F\nF --> F[+F]F // a note\n", "r.l", &warnings);
+    ASSERT_EQ(warnings.size(), 1u); // the comment after a space is not suspicious
+    EXPECT_EQ(warnings[0].line, 1);
+    EXPECT_EQ(warnings[0].column, 9);
+    EXPECT_NE(warnings[0].message.find("'/ /'"), std::string::npos);
+    EXPECT_EQ(ramus::format_word(g.axiom(), g.symbols()), "F"); // still a comment, as specified
+}
+
 TEST(Errors, GarbageNeverAborts) {
     // Every byte value and some truncated constructs: a GrammarError or a grammar, never a crash.
     std::string all;

@@ -1,1 +1,2 @@
 ramus_add_test(test_cli_derive test_cli_derive.cpp CLI)
+ramus_add_test(test_cli_interrupt test_cli_interrupt.cpp CLI)

@@ -99,9 +99,10 @@ int run_mesh(int argc, char** argv) {
     ArgumentParser parser(
         "mesh", "FILE.l [OPTIONS]",
         "Grows the tree of FILE.l (or - for standard input) into one closed triangle mesh per\n"
-        "connected piece with the direct method (Lluch et al. 2.2) and writes it as OBJ or PLY\n"
-        "(by the extension of -o; OBJ on standard output without -o). The interval refinement\n"
-        "of knots is not built yet: --no-refine is the only mode.");
+        "connected piece and writes it as OBJ or PLY (by the extension of -o; OBJ on standard\n"
+        "output without -o). Every knot is refined (Lluch et al. 2.3: interval-refinement sweeps\n"
+        "for binary forks, clearance rings joined by a convex hull elsewhere) unless --no-refine\n"
+        "asks for the direct method (2.2).");
     add_derive_options(parser, options.derive);
     parser.add({"--resolution", "R",
                 "vertices of the thickest ring (default 8, at least 3); thinner rings get "
@@ -112,9 +113,13 @@ int run_mesh(int argc, char** argv) {
                         throw UsageError("--resolution: must be between 3 and 4096");
                     options.resolution = static_cast<int>(r);
                 }});
-    parser.add({"--no-refine", "", "mesh the knots directly (the only mode for now)",
+    parser.add({"--no-refine", "",
+                "mesh the knots directly (composite contours, Lluch et al. 2.2) instead of "
+                "refining them",
                 [&](std::string_view) { options.refine = false; }});
-    parser.add({"--interval", "H", "refinement spacing (accepted; used once refinement exists)",
+    parser.add({"--interval", "H",
+                "spacing of the contours a sweep inserts, relative to the smaller child radius "
+                "(default 0.5)",
                 [&](std::string_view v) {
                     const double h = parse_double("--interval", v);
                     if (!(h > 0.0)) throw UsageError("--interval: must be positive");

@@ -16,9 +16,6 @@ double milliseconds_since(std::chrono::steady_clock::time_point start) {
 } // namespace
 
 Tree grow(const Grammar& grammar, const GrowOptions& options) {
-    if (options.refine)
-        throw Error("the interval refinement is not built yet: grow with refine off "
-                    "(ramus mesh --no-refine)");
     Tree tree;
     auto start = std::chrono::steady_clock::now();
     tree.derivation = derive(grammar, options.derive);
@@ -39,33 +36,50 @@ Tree grow(const Grammar& grammar, const GrowOptions& options) {
     mesh_options.resolution = options.resolution;
     mesh_options.max_triangles = options.max_triangles;
     mesh_options.control = options.derive.control;
+    mesh_options.refine = options.refine;
+    mesh_options.interval = options.interval;
     MeshStats mesh_stats;
     tree.mesh = mesh_direct(tree.skeleton, mesh_options, &mesh_stats);
     tree.stats.collisions = find_collisions(tree.skeleton).count();
-    tree.stats.ms.mesh = milliseconds_since(start);
+    const MeshQuality quality = mesh_quality(tree.mesh);
+    tree.stats.ms.refine = mesh_stats.refine_ms;
+    tree.stats.ms.mesh = milliseconds_since(start) - mesh_stats.refine_ms;
 
     tree.stats.modules = tree.derivation.word.size();
     tree.stats.nodes = tree.skeleton.size();
     tree.stats.knots = mesh_stats.knots;
+    tree.stats.knots_sweep = mesh_stats.knots_sweep;
+    tree.stats.knots_hull = mesh_stats.knots_hull;
+    tree.stats.knots_direct = mesh_stats.knots - mesh_stats.knots_sweep - mesh_stats.knots_hull;
+    tree.stats.knots_narrowed = mesh_stats.knots_narrowed;
+    tree.stats.merged = mesh_stats.merged_nodes + mesh_stats.merged_duplicates;
+    tree.stats.inserted_contours = mesh_stats.inserted_contours;
+    tree.stats.min_angle_deg = quality.min_angle_deg;
+    tree.stats.share_under_10_deg = quality.share_under_10_deg;
+    tree.stats.fidelity_outside = mesh_stats.fidelity_outside;
+    tree.stats.fidelity_inside = mesh_stats.fidelity_inside;
     tree.stats.vertices = tree.mesh.vertex_count();
     tree.stats.triangles = tree.mesh.triangle_count();
     return tree;
 }
 
 std::string stats_to_json(const TreeStats& s) {
-    char json[640];
-    std::snprintf(
-        json, sizeof json,
-        "{\"modules\": %llu, \"nodes\": %llu, \"knots\": %llu, "
-        "\"inserted_contours\": %llu, \"vertices\": %llu, \"triangles\": %llu, "
-        "\"collisions\": %llu, \"ms\": {\"derive\": %.3f, \"interpret\": %.3f, "
-        "\"refine\": %.3f, \"mesh\": %.3f}}",
-        static_cast<unsigned long long>(s.modules), static_cast<unsigned long long>(s.nodes),
-        static_cast<unsigned long long>(s.knots),
-        static_cast<unsigned long long>(s.inserted_contours),
-        static_cast<unsigned long long>(s.vertices), static_cast<unsigned long long>(s.triangles),
-        static_cast<unsigned long long>(s.collisions), s.ms.derive, s.ms.interpret, s.ms.refine,
-        s.ms.mesh);
+    char json[1024];
+    const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+    std::snprintf(json, sizeof json,
+                  "{\"modules\": %llu, \"nodes\": %llu, \"knots\": %llu, "
+                  "\"knot_kinds\": {\"sweep\": %llu, \"hull\": %llu, \"direct\": %llu, "
+                  "\"narrowed\": %llu}, \"merged\": %llu, "
+                  "\"inserted_contours\": %llu, \"vertices\": %llu, \"triangles\": %llu, "
+                  "\"collisions\": %llu, \"min_angle_deg\": %.4f, \"share_under_10_deg\": %.5f, "
+                  "\"fidelity\": {\"outside\": %.4f, \"inside\": %.4f}, "
+                  "\"ms\": {\"derive\": %.3f, \"interpret\": %.3f, "
+                  "\"refine\": %.3f, \"mesh\": %.3f}}",
+                  u(s.modules), u(s.nodes), u(s.knots), u(s.knots_sweep), u(s.knots_hull),
+                  u(s.knots_direct), u(s.knots_narrowed), u(s.merged), u(s.inserted_contours),
+                  u(s.vertices), u(s.triangles), u(s.collisions), s.min_angle_deg,
+                  s.share_under_10_deg, s.fidelity_outside, s.fidelity_inside, s.ms.derive,
+                  s.ms.interpret, s.ms.refine, s.ms.mesh);
     return json;
 }
 

@@ -35,6 +35,13 @@ struct MeshOptions {
     // clamp(round(resolution * sqrt(r / r_max)), max(3, ceil(resolution / 2)), resolution).
     // At least 3.
     int resolution = 8;
+    // Knot refinement (docs/algorithm.md, "Knot refinement"): every node with two or more
+    // children (the root included) gets a knot patch (interval-refinement sweep or hull knot)
+    // instead of the direct composite-contour stitch. Off here, so that mesh_direct() called
+    // plainly is the paper's direct method; grow(), the CLI, Python and the add-on turn it on.
+    bool refine = false;
+    // Spacing of the sweep's inserted contours, relative to the smaller child radius.
+    double interval = 0.5;
     // Refuses (LimitError) before allocating a mesh with more triangles than this.
     std::uint64_t max_triangles = 100'000'000;
     Control control;
@@ -52,12 +59,27 @@ struct MeshStats {
     std::uint64_t folds = 0;             // bends over 120 degrees split by an extra ring
     std::uint64_t shrunk_rings = 0;      // bend rings shrunk so that bands do not cross
     std::uint64_t dropped_pieces = 0;    // roots without any segment of positive length
+    // Refinement (all zero when refine is off).
+    std::uint64_t knots_sweep = 0;       // knots built by the interval-refinement sweep
+    std::uint64_t knots_hull = 0;        // knots built as clearance rings + convex hull
+    std::uint64_t knots_direct = 0;      // knots no construction could take: direct stitch
+    std::uint64_t absorbed_nodes = 0;    // short knot-child segments skipped (no ring)
+    std::uint64_t knots_narrowed = 0;    // knots whose rings were narrowed to fit short segments
+    std::uint64_t sweep_fallbacks = 0;   // sweeps that failed their checks and became hulls
+    std::uint64_t inserted_contours = 0; // contours the sweeps inserted
+    // Fidelity, sampled on the ring and knot vertices (not the cap apexes): the largest signed
+    // distance outside / inside the union of the branch cones (capsules with the radius
+    // interpolated along each segment) near the vertex, relative to the thickest of those
+    // branches.
+    double fidelity_outside = 0.0;
+    double fidelity_inside = 0.0;
+    double refine_ms = 0.0; // time spent building the knot patches (part of the mesh stage)
 };
 
 // The direct method: bands between consecutive contours, the composite-contour stitch at every
-// knot, caps at tips and roots. Throws ramus::Error for non-finite positions or radii and for a
-// resolution below 3, LimitError when the mesh would exceed options.max_triangles,
-// CancelledError when options.control is cancelled.
+// knot (or, with options.refine, a refined knot patch), caps at tips and roots. Throws ramus::Error
+// for non-finite positions or radii and for a resolution below 3, LimitError when the mesh would
+// exceed options.max_triangles, CancelledError when options.control is cancelled.
 Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options = {},
                  MeshStats* stats = nullptr);
 

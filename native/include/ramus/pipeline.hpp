@@ -17,8 +17,8 @@ struct GrowOptions {
                                          // turtle and the mesher
     std::optional<double> width_scale;   // overrides the grammar's `width scale:`
     int resolution = 8;                  // MeshOptions::resolution
-    bool refine = false;                 // interval refinement: not built yet (Error when true)
-    double interval = 0.5;               // refinement spacing (relative to the smaller radius)
+    bool refine = true;                  // MeshOptions::refine: refined knots (false: direct)
+    double interval = 0.5;               // MeshOptions::interval (relative to the smaller radius)
     std::uint64_t max_nodes = 5'000'000; // InterpretOptions::max_nodes
     std::uint64_t max_triangles = 100'000'000; // MeshOptions::max_triangles
 };
@@ -27,15 +27,24 @@ struct TreeStats {
     std::uint64_t modules = 0;           // modules of the derived word
     std::uint64_t nodes = 0;             // skeleton nodes
     std::uint64_t knots = 0;             // nodes with two or more children (after merging)
-    std::uint64_t inserted_contours = 0; // by the interval refinement (0: not built yet)
+    std::uint64_t knots_sweep = 0;       // refined by the interval-refinement sweep
+    std::uint64_t knots_hull = 0;        // refined as clearance rings + convex hull
+    std::uint64_t knots_direct = 0;      // left to the direct stitch (refine off: all of them)
+    std::uint64_t knots_narrowed = 0;    // refined knots narrowed to fit short segments
+    std::uint64_t merged = 0;            // zero-length segments and duplicate siblings merged
+    std::uint64_t inserted_contours = 0; // by the interval refinement's sweeps
     std::uint64_t vertices = 0;
     std::uint64_t triangles = 0;
     std::uint64_t collisions = 0; // non-adjacent segment pairs whose capsules intersect
+    double min_angle_deg = 180.0; // triangle quality (mesh_quality)
+    double share_under_10_deg = 0.0;
+    double fidelity_outside = 0.0; // MeshStats::fidelity_outside / _inside (relative to radii)
+    double fidelity_inside = 0.0;
     struct Milliseconds {
         double derive = 0.0;    // rewriting + homomorphism
         double interpret = 0.0; // turtle
-        double refine = 0.0;
-        double mesh = 0.0; // direct method + collision report
+        double refine = 0.0;    // the knot patches (inside the mesh stage)
+        double mesh = 0.0;      // the rest of the mesh stage + the collision report
     } ms;
 };
 
@@ -49,9 +58,11 @@ struct Tree {
 // Throws what the stages throw (GrammarError, LimitError, CancelledError, Error).
 Tree grow(const Grammar& grammar, const GrowOptions& options = {});
 
-// {"modules": ..., "nodes": ..., "knots": ..., "inserted_contours": ..., "vertices": ...,
-//  "triangles": ..., "collisions": ..., "ms": {"derive": ..., "interpret": ..., "refine": ...,
-//  "mesh": ...}}
+// {"modules": ..., "nodes": ..., "knots": ..., "knot_kinds": {"sweep": ..., "hull": ...,
+//  "direct": ..., "narrowed": ...}, "merged": ..., "inserted_contours": ..., "vertices": ...,
+//  "triangles": ..., "collisions": ..., "min_angle_deg": ..., "share_under_10_deg": ...,
+//  "fidelity": {"outside": ..., "inside": ...}, "ms": {"derive": ..., "interpret": ...,
+//  "refine": ..., "mesh": ...}}
 std::string stats_to_json(const TreeStats& stats);
 
 } // namespace ramus

@@ -5,9 +5,12 @@
 // the way it is.
 #include "ramus/mesh.hpp"
 
+#include "mesh/knot.hpp"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -47,6 +50,13 @@ struct Ring {
     std::int32_t in_band = -1, out_band = -1;
     bool is_root = false;
     bool is_tip = false;
+    // Refinement: the ring a child's tube starts from at a knot (inserted before the child's own
+    // ring), and, once its knot is built, the patch it belongs to. A ring of a built patch is
+    // `fixed`: its vertices are the patch's, so the crossing rule may not shrink it.
+    bool is_knot_child = false;
+    bool fixed = false;
+    std::int32_t patch = -1;       // index into the built patches
+    std::int32_t patch_branch = 0; // branch of the patch (0: the parent)
 };
 
 struct Band {
@@ -57,6 +67,22 @@ struct Knot {
     std::int32_t parent_ring;
     std::int32_t first_child, child_count; // into knot_children
 };
+
+// A refined knot: the patch module's input and output, kept for the vertices and triangles.
+struct BuiltPatch {
+    dvec3 centre{0.0};
+    std::vector<knot::KnotBranch> branches;
+    knot::KnotPatch patch;
+    std::size_t knot = 0;            // into knots
+    std::int32_t first_interior = 0; // mesh index of patch.interior[0]
+};
+
+// Ring vertex j of a refined ring, by the patch module's formula (bit-identical to the patch's
+// own ring vertices). The parent's ring runs the other way round about the parent's axis
+// (knot axis -s, frame (e1, -e2)), so tube index j is patch index (n - j) mod n there.
+std::int32_t patch_index(std::int32_t branch, std::int32_t j, std::int32_t n) {
+    return branch == 0 ? (n - j) % n : j;
+}
 
 dvec3 safe_normalize(const dvec3& v, const dvec3& fallback) {
     const double length = glm::length(v);
@@ -506,8 +532,86 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
         representative[i] = static_cast<NodeId>(i);
         kept_parent[i] = up;
         distance[i] = distance[static_cast<std::size_t>(up)] + length;
-        ++child_total[static_cast<std::size_t>(up) + 1];
     }
+    // 2a. Refinement: a knot child whose first segment is shorter than the knot needs and whose
+    //     branch goes on nearly straight is absorbed: its node gets no ring and the branch's next
+    //     node becomes the knot's child ("skip ahead", JUNCTIONS.md §3.6). Narrowing the knot
+    //     instead would leave the full tubes beyond overlapping each other. The need is the hull's
+    //     clearance offset for the knot's directions (the sweep needs about as much).
+    if (options.refine) {
+        constexpr double absorb_max_turn_cos = 0.866; // the branch may turn by at most 30 degrees
+        constexpr double collinear_cos = 1.0 - 1e-12; // siblings in one direction
+        std::vector<std::vector<NodeId>> kids_of(node_count);
+        for (std::size_t i = 0; i < node_count; ++i)
+            if (representative[i] == static_cast<NodeId>(i) && kept_parent[i] != no_node)
+                kids_of[static_cast<std::size_t>(kept_parent[i])].push_back(static_cast<NodeId>(i));
+        auto unit = [&](std::size_t from, NodeId to) {
+            return safe_normalize(skeleton.position[static_cast<std::size_t>(to)] -
+                                      skeleton.position[from],
+                                  dvec3(0.0, 0.0, 1.0));
+        };
+        for (std::size_t b = 0; b < node_count; ++b) {
+            if (representative[b] != static_cast<NodeId>(b)) continue;
+            for (int round = 0; round < 256; ++round) {
+                std::vector<NodeId>& kids = kids_of[b];
+                if (kids.size() < 2) break;
+                // Two children leaving in one direction: the shorter is a stretch of the longer,
+                // whose remainder continues from it (no knot can separate collinear tubes).
+                bool changed = false;
+                for (std::size_t p = 0; p < kids.size() && !changed; ++p)
+                    for (std::size_t q = p + 1; q < kids.size() && !changed; ++q) {
+                        if (glm::dot(unit(b, kids[p]), unit(b, kids[q])) < collinear_cos) continue;
+                        const auto lp =
+                            glm::distance(skeleton.position[static_cast<std::size_t>(kids[p])],
+                                          skeleton.position[b]);
+                        const auto lq =
+                            glm::distance(skeleton.position[static_cast<std::size_t>(kids[q])],
+                                          skeleton.position[b]);
+                        const std::size_t shorter = lp <= lq ? p : q, longer = lp <= lq ? q : p;
+                        const NodeId moved = kids[longer];
+                        kept_parent[static_cast<std::size_t>(moved)] = kids[shorter];
+                        kids_of[static_cast<std::size_t>(kids[shorter])].push_back(moved);
+                        kids.erase(kids.begin() + static_cast<std::ptrdiff_t>(longer));
+                        ++stats.absorbed_nodes;
+                        changed = true;
+                    }
+                if (changed) continue;
+                if (kids.size() < 2) break;
+                std::vector<knot::KnotBranch> branches(1);
+                branches[0].axis = kept_parent[b] == no_node
+                                       ? -safe_normalize(skeleton.heading[b], unit(b, kids[0]))
+                                       : unit(b, kept_parent[b]);
+                branches[0].radius = radius[b];
+                for (NodeId c : kids) {
+                    knot::KnotBranch child;
+                    child.axis = unit(b, c);
+                    child.radius = radius[static_cast<std::size_t>(c)];
+                    branches.push_back(child);
+                }
+                const std::vector<double> need = knot::clearance_offsets(branches);
+                for (std::size_t k = 0; k < kids.size() && !changed; ++k) {
+                    const auto c = static_cast<std::size_t>(kids[k]);
+                    if (kids_of[c].size() != 1) continue; // a tip or a knot: nothing to skip to
+                    const NodeId next = kids_of[c].front();
+                    const double length = glm::distance(skeleton.position[c], skeleton.position[b]);
+                    if (!(0.8 * length < need[k + 1])) continue;
+                    if (glm::dot(unit(b, kids[k]), unit(b, next)) < absorb_max_turn_cos) continue;
+                    // `next` takes c's place among b's children; c's node gets no ring.
+                    kept_parent[static_cast<std::size_t>(next)] = static_cast<NodeId>(b);
+                    kids[k] = next;
+                    kids_of[c].clear();
+                    representative[c] = static_cast<NodeId>(b);
+                    kept_parent[c] = no_node;
+                    ++stats.absorbed_nodes;
+                    changed = true;
+                }
+                if (!changed) break;
+            }
+        }
+    }
+    for (std::size_t i = 0; i < node_count; ++i)
+        if (representative[i] == static_cast<NodeId>(i) && kept_parent[i] != no_node)
+            ++child_total[static_cast<std::size_t>(kept_parent[i]) + 1];
     std::partial_sum(child_total.begin(), child_total.end(), child_total.begin());
     std::vector<NodeId> children(static_cast<std::size_t>(child_total.back()));
     {
@@ -522,10 +626,29 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
         return children[static_cast<std::size_t>(child_total[i])];
     };
 
+    // Parents before children: node order, except where the refinement re-parented a collinear
+    // sibling onto a later one; then depth-first from the roots, children in node order.
+    std::vector<std::size_t> order(node_count);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    if (options.refine) {
+        order.clear();
+        std::vector<std::size_t> stack;
+        for (std::size_t i = node_count; i-- > 0;)
+            if (representative[i] == static_cast<NodeId>(i) && kept_parent[i] == no_node)
+                stack.push_back(i);
+        while (!stack.empty()) {
+            const std::size_t i = stack.back();
+            stack.pop_back();
+            order.push_back(i);
+            for (std::int32_t c = child_total[i + 1]; c-- > child_total[i];)
+                stack.push_back(static_cast<std::size_t>(children[static_cast<std::size_t>(c)]));
+        }
+    }
+
     // Piece of every node and the piece's largest radius (the resolution rule's reference).
     std::vector<NodeId> piece(node_count, no_node);
     std::vector<double> piece_max_radius(node_count, 0.0);
-    for (std::size_t i = 0; i < node_count; ++i) {
+    for (const std::size_t i : order) {
         if (representative[i] != static_cast<NodeId>(i)) continue;
         const NodeId root = kept_parent[i] == no_node
                                 ? static_cast<NodeId>(i)
@@ -540,6 +663,8 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     std::vector<Ring> rings;
     std::vector<Band> bands;
     std::vector<std::int32_t> ring_of(node_count, -1);
+    // Refinement: the ring each knot child's tube starts from (-1 elsewhere).
+    std::vector<std::int32_t> start_ring_of(options.refine ? node_count : 0, -1);
     rings.reserve(node_count + node_count / 8 + 1);
     auto add_band = [&](std::int32_t lower, std::int32_t upper) {
         const auto index = static_cast<std::int32_t>(bands.size());
@@ -549,7 +674,7 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
         rings[static_cast<std::size_t>(lower)].out_axis =
             rings[static_cast<std::size_t>(upper)].axis;
     };
-    for (std::size_t i = 0; i < node_count; ++i) {
+    for (const std::size_t i : order) {
         if ((i & 4095) == 0 && options.control.cancelled()) throw CancelledError();
         if (representative[i] != static_cast<NodeId>(i)) continue;
         const NodeId parent = kept_parent[i];
@@ -605,20 +730,157 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
             add_band(parent_ring, lower);
             below = turn;
         }
+        const bool starts_at_knot = options.refine && !continues_branch;
+        if (starts_at_knot) {
+            // The child's tube starts at a ring of the knot patch, placed along the child's
+            // first segment once the knot is built (step 4a); until then it sits at the knot.
+            Ring start;
+            start.center = from.center;
+            start.axis = raw;
+            start.radius = ring.radius;
+            start.node = ring.node;
+            start.e1 = transport(from.e1, from.axis, raw);
+            start.e2 = glm::cross(raw, start.e1);
+            start.is_knot_child = true;
+            lower = static_cast<std::int32_t>(rings.size());
+            start_ring_of[i] = lower;
+            rings.push_back(start);
+            below = start;
+        }
         ring.axis = glm::normalize(ring.center - below.center);
         ring.e1 = transport(below.e1, below.axis, ring.axis);
         ring.e2 = glm::cross(ring.axis, ring.e1);
         ring_of[i] = static_cast<std::int32_t>(rings.size());
         rings.push_back(ring);
-        if (continues_branch) add_band(lower, ring_of[i]);
+        if (continues_branch || starts_at_knot) add_band(lower, ring_of[i]);
     }
 
     // Contour planes: the bisector ("miter") of the two tube directions where a band continues
     // through the ring, the ring's own axis at tips, knots and roots.
     for (Ring& ring : rings) {
         ring.normal = ring.axis;
-        if (ring.out_band >= 0 && !ring.is_root)
+        if (ring.out_band >= 0 && !ring.is_root && !ring.is_knot_child)
             ring.normal = safe_normalize(ring.axis + ring.out_axis, ring.axis);
+    }
+
+    // Vertex counts by the resolution rule (the knot patches need them; direct knots may raise
+    // their parents' counts in step 5).
+    for (Ring& ring : rings)
+        ring.count = ring_count_for(
+            ring.radius,
+            piece_max_radius[static_cast<std::size_t>(piece[static_cast<std::size_t>(ring.node)])],
+            options.resolution);
+    std::vector<Knot> knots;
+    std::vector<std::int32_t> knot_children;
+    for (std::size_t i = 0; i < node_count; ++i) {
+        if (ring_of[i] < 0 || child_count(i) < 2) continue;
+        Knot knot{ring_of[i], static_cast<std::int32_t>(knot_children.size()),
+                  static_cast<std::int32_t>(child_count(i))};
+        for (std::int32_t c = child_total[i]; c < child_total[i + 1]; ++c) {
+            const auto child = static_cast<std::size_t>(children[static_cast<std::size_t>(c)]);
+            knot_children.push_back(options.refine ? start_ring_of[child] : ring_of[child]);
+        }
+        knots.push_back(knot);
+    }
+    stats.knots = knots.size();
+
+    // 4a. Refinement: a patch per knot (knot.hpp). Each ring may move at most a share of its
+    //     segment: the whole segment when the far end is a plain ring (less what that ring's miter
+    //     excursion needs to keep the band from crossing), 0.45 of it when the far end is another
+    //     knot's ring, so that chained knots always keep a band of a tenth of the segment.
+    std::vector<BuiltPatch> patches;
+    std::vector<char> refined(knots.size(), 0);
+    if (options.refine) {
+        const auto refine_start = std::chrono::steady_clock::now();
+        struct Timer { // the patch time, for the stats, however the loop is left
+            std::chrono::steady_clock::time_point start;
+            double& out;
+            ~Timer() {
+                out = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                                start)
+                          .count();
+            }
+        } timer{refine_start, stats.refine_ms};
+        knot::KnotOptions knot_options;
+        knot_options.interval = options.interval;
+        auto budget = [&](const Ring& far_end, const dvec3& axis, double length, bool far_is_knot) {
+            if (far_is_knot) return 0.45 * length;
+            const double excursion_need = glm::length(excursion(far_end, axis)) / band_clearance;
+            return std::max(0.45 * length, band_clearance * length - excursion_need);
+        };
+        for (std::size_t k = 0; k < knots.size(); ++k) {
+            if ((k & 255) == 0 && options.control.cancelled()) throw CancelledError();
+            const Knot& knot = knots[k];
+            const Ring& parent = rings[static_cast<std::size_t>(knot.parent_ring)];
+            BuiltPatch built;
+            built.centre = parent.center;
+            built.knot = k;
+            knot::KnotBranch back;
+            back.axis = -parent.axis;
+            back.radius = parent.radius;
+            back.e1 = parent.e1;
+            back.e2 = -parent.e2;
+            back.vertices = parent.count;
+            if (parent.is_root) {
+                // No segment behind a root: a short stub below it, capped flat.
+                back.max_offset = 2.0 * parent.radius;
+            } else {
+                const Ring& lower = rings[static_cast<std::size_t>(
+                    bands[static_cast<std::size_t>(parent.in_band)].lower)];
+                back.max_offset =
+                    budget(lower, parent.axis, glm::distance(parent.center, lower.center),
+                           lower.is_knot_child);
+            }
+            built.branches.push_back(back);
+            for (std::int32_t c = 0; c < knot.child_count; ++c) {
+                const Ring& start = rings[static_cast<std::size_t>(
+                    knot_children[static_cast<std::size_t>(knot.first_child + c)])];
+                const Ring& end = rings[static_cast<std::size_t>(
+                    bands[static_cast<std::size_t>(start.out_band)].upper)];
+                knot::KnotBranch child;
+                child.axis = start.axis;
+                child.radius = start.radius;
+                child.e1 = start.e1;
+                child.e2 = start.e2;
+                child.vertices = start.count;
+                child.max_offset = budget(end, start.axis, glm::distance(end.center, start.center),
+                                          child_count(static_cast<std::size_t>(end.node)) >= 2);
+                built.branches.push_back(child);
+            }
+            try {
+                built.patch = knot::build_knot(built.centre, built.branches, knot_options);
+            } catch (const std::exception&) {
+                // No construction fits (e.g. two children leaving in exactly one direction):
+                // this knot keeps the direct stitch, its children's rings halfway up their
+                // budgets.
+                ++stats.knots_direct;
+                for (std::size_t b = 1; b < built.branches.size(); ++b) {
+                    Ring& start = rings[static_cast<std::size_t>(
+                        knot_children[static_cast<std::size_t>(knot.first_child) + b - 1])];
+                    start.center += 0.5 * built.branches[b].max_offset * start.axis;
+                }
+                continue;
+            }
+            const knot::KnotPatch& patch = built.patch;
+            refined[k] = 1;
+            ++(patch.kind == knot::KnotKind::sweep ? stats.knots_sweep : stats.knots_hull);
+            stats.knots_narrowed += patch.radius_scale < 1.0 ? 1 : 0;
+            stats.sweep_fallbacks += patch.fell_back ? 1 : 0;
+            stats.inserted_contours += static_cast<std::uint64_t>(patch.inserted_contours);
+            const auto index = static_cast<std::int32_t>(patches.size());
+            for (std::size_t b = 0; b < built.branches.size(); ++b) {
+                const std::int32_t r =
+                    b == 0 ? knot.parent_ring
+                           : knot_children[static_cast<std::size_t>(knot.first_child) + b - 1];
+                Ring& ring = rings[static_cast<std::size_t>(r)];
+                ring.center = built.centre + patch.ring_offset[b] * built.branches[b].axis;
+                ring.scale = patch.radius_scale;
+                ring.fixed = true;
+                ring.patch = index;
+                ring.patch_branch = static_cast<std::int32_t>(b);
+            }
+            patches.push_back(std::move(built));
+        }
     }
 
     // 4. The crossing rule: along a band of length L the two contours' excursions may use at most
@@ -645,6 +907,7 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
                 {glm::length(ex_lower), glm::length(ex_upper), glm::length(ex_upper - ex_lower)});
             const double f = allowed / worst;
             auto shrink = [&](Ring& ring, std::int32_t neighbour_band) {
+                if (ring.fixed) return; // a patch's ring: flat, its band end needs no room
                 const double floor = radius_floor / ring.radius;
                 const double next = std::max(std::min(ring.scale, f), std::min(floor, 1.0));
                 if (next < ring.scale) {
@@ -662,34 +925,20 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
             stats.shrunk_rings += ring.scale < 1.0 ? 1 : 0;
     }
 
-    // 5. Vertex counts by the resolution rule; knots and the composite contours. Knot parents
+    // 5. The composite contours of the direct knots (all of them unless refining). Knot parents
     //    need at least one vertex per leaf of their children's spanning tree, so knots are
     //    planned children first (descending node order) with the children's counts final.
-    for (Ring& ring : rings)
-        ring.count = ring_count_for(
-            ring.radius,
-            piece_max_radius[static_cast<std::size_t>(piece[static_cast<std::size_t>(ring.node)])],
-            options.resolution);
-    std::vector<Knot> knots;
-    std::vector<std::int32_t> knot_children;
-    for (std::size_t i = 0; i < node_count; ++i) {
-        if (ring_of[i] < 0 || child_count(i) < 2) continue;
-        Knot knot{ring_of[i], static_cast<std::int32_t>(knot_children.size()),
-                  static_cast<std::int32_t>(child_count(i))};
-        for (std::int32_t c = child_total[i]; c < child_total[i + 1]; ++c)
-            knot_children.push_back(
-                ring_of[static_cast<std::size_t>(children[static_cast<std::size_t>(c)])]);
-        knots.push_back(knot);
-    }
-    stats.knots = knots.size();
-
     // Plans are kept for the stitch: they only read the children's rings (final by then) and the
     // parent ring's centre and axis, and look up vertex offsets when stitching.
     std::vector<KnotStitcher> planned;
-    planned.reserve(knots.size());
+    std::vector<std::int32_t> plan_of(knots.size(), -1);
+    planned.reserve(knots.size() - patches.size());
     for (auto knot = knots.rbegin(); knot != knots.rend(); ++knot) {
         if (((knots.rend() - knot) & 1023) == 0 && options.control.cancelled())
             throw CancelledError();
+        const auto k = static_cast<std::size_t>(knots.rend() - knot) - 1;
+        if (refined[k]) continue;
+        plan_of[k] = static_cast<std::int32_t>(planned.size());
         KnotStitcher& planner = planned.emplace_back(rings);
         Ring& parent = rings[static_cast<std::size_t>(knot->parent_ring)];
         const std::size_t leaves =
@@ -708,10 +957,32 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
         if (next > INT32_MAX / 2)
             throw LimitError("max_vertices", static_cast<std::uint64_t>(next),
                              "lower --resolution");
+        std::int64_t interior = 0;
+        for (const BuiltPatch& built : patches)
+            interior += static_cast<std::int64_t>(built.patch.interior.size());
+        if (next + interior > INT32_MAX / 2)
+            throw LimitError("max_vertices", static_cast<std::uint64_t>(next + interior),
+                             "lower --resolution");
         vertices.resize(static_cast<std::size_t>(next));
-        for (const Ring& ring : rings)
-            for (std::int32_t j = 0; j < ring.count; ++j)
-                vertices[static_cast<std::size_t>(ring.first_vertex + j)] = ring_vertex(ring, j);
+        for (const Ring& ring : rings) {
+            for (std::int32_t j = 0; j < ring.count; ++j) {
+                dvec3& v = vertices[static_cast<std::size_t>(ring.first_vertex + j)];
+                if (ring.patch < 0) {
+                    v = ring_vertex(ring, j);
+                    continue;
+                }
+                const BuiltPatch& built = patches[static_cast<std::size_t>(ring.patch)];
+                const auto b = static_cast<std::size_t>(ring.patch_branch);
+                v = knot::ring_vertex(built.centre, built.branches[b], built.patch.ring_offset[b],
+                                      built.patch.radius_scale,
+                                      patch_index(ring.patch_branch, j, ring.count));
+            }
+        }
+        for (BuiltPatch& built : patches) {
+            built.first_interior = static_cast<std::int32_t>(vertices.size());
+            vertices.insert(vertices.end(), built.patch.interior.begin(),
+                            built.patch.interior.end());
+        }
     }
 
     // 6. Size check, then triangles.
@@ -726,7 +997,11 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
             triangle_total += static_cast<std::uint64_t>(ring.count);
             ++caps;
         }
-    for (const Knot& knot : knots) {
+    for (const BuiltPatch& built : patches)
+        triangle_total += built.patch.triangles.size();
+    for (std::size_t k = 0; k < knots.size(); ++k) {
+        if (refined[k]) continue;
+        const Knot& knot = knots[k];
         triangle_total +=
             static_cast<std::uint64_t>(rings[static_cast<std::size_t>(knot.parent_ring)].count) +
             2 * static_cast<std::uint64_t>(knot.child_count - 1);
@@ -751,8 +1026,25 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     for (std::size_t k = 0; k < knots.size(); ++k) {
         if ((k & 1023) == 0 && options.control.cancelled()) throw CancelledError();
         const Knot& knot = knots[k];
-        planned[knots.size() - 1 - k].stitch(rings[static_cast<std::size_t>(knot.parent_ring)],
-                                             sink);
+        if (plan_of[k] >= 0)
+            planned[static_cast<std::size_t>(plan_of[k])].stitch(
+                rings[static_cast<std::size_t>(knot.parent_ring)], sink);
+    }
+    // The refined knots' patches: branch b's ring vertex k is the tube ring's vertex
+    // patch_index(b, k) (the map is an involution), interior vertices follow the rings.
+    for (const BuiltPatch& built : patches) {
+        const Knot& knot = knots[built.knot];
+        auto mesh_index = [&](knot::VertexRef v) {
+            if (v.ring == knot::VertexRef::interior_ring) return built.first_interior + v.index;
+            const std::int32_t r =
+                v.ring == 0
+                    ? knot.parent_ring
+                    : knot_children[static_cast<std::size_t>(knot.first_child + v.ring - 1)];
+            const Ring& ring = rings[static_cast<std::size_t>(r)];
+            return ring.first_vertex + patch_index(v.ring, v.index, ring.count);
+        };
+        for (const auto& t : built.patch.triangles)
+            sink.add(mesh_index(t[0]), mesh_index(t[1]), mesh_index(t[2]));
     }
 
     // Caps: flat fans at roots (a tree stands on its base), small cones at tips.
@@ -804,8 +1096,51 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     for (const Ring& ring : rings)
         for (std::int32_t j = 0; j < ring.count; ++j)
             set_attributes(static_cast<std::size_t>(ring.first_vertex + j), ring.node);
+    const std::size_t surface_vertices = ring_vertices; // rings + patch interiors, not apexes
+    for (const BuiltPatch& built : patches)
+        for (std::size_t v = 0; v < built.patch.interior.size(); ++v)
+            set_attributes(static_cast<std::size_t>(built.first_interior) + v,
+                           rings[static_cast<std::size_t>(knots[built.knot].parent_ring)].node);
     for (std::size_t a = 0; a < apex_node.size(); ++a)
         set_attributes(ring_vertices + a, apex_node[a]);
+
+    // 8. Fidelity: signed distance of every surface vertex to the union of the branch cones near
+    //    its node (its own segment, its parent's, its siblings' and its children's).
+    {
+        auto signed_distance = [&](const dvec3& p, std::size_t end) {
+            const auto start = static_cast<std::size_t>(kept_parent[end]);
+            const dvec3 a = skeleton.position[start], b = skeleton.position[end];
+            const dvec3 ab = b - a;
+            const double u = std::clamp(glm::dot(p - a, ab) / glm::dot(ab, ab), 0.0, 1.0);
+            const double r = radius[start] + u * (radius[end] - radius[start]);
+            return glm::distance(p, a + u * ab) - r;
+        };
+        double outside = 0.0, inside = 0.0;
+        for (std::size_t v = 0; v < surface_vertices; ++v) {
+            const auto n = static_cast<std::size_t>(mesh.node[v]);
+            double best = std::numeric_limits<double>::infinity();
+            double scale = radius[n]; // the thickest branch considered: the local size
+            auto consider = [&](std::size_t end) {
+                best = std::min(best, signed_distance(vertices[v], end));
+                scale = std::max(scale, radius[end]);
+            };
+            auto consider_children = [&](std::size_t of) {
+                for (std::int32_t c = child_total[of]; c < child_total[of + 1]; ++c)
+                    consider(static_cast<std::size_t>(children[static_cast<std::size_t>(c)]));
+            };
+            consider_children(n);
+            if (kept_parent[n] != no_node) {
+                const auto up = static_cast<std::size_t>(kept_parent[n]);
+                consider_children(up); // n itself and its siblings
+                if (kept_parent[up] != no_node) consider(up);
+            }
+            if (!std::isfinite(best)) continue;
+            outside = std::max(outside, best / scale);
+            inside = std::max(inside, -best / scale);
+        }
+        stats.fidelity_outside = outside;
+        stats.fidelity_inside = inside;
+    }
 
     if (stats_out != nullptr) *stats_out = stats;
     return mesh;

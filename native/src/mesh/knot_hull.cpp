@@ -170,8 +170,14 @@ std::vector<double> clearance_offsets(std::span<const KnotBranch> branches) {
     }
     // Every other ring strictly behind ring a's plane: t_a > max(cos g, 0) t_b + r_b sin g. The
     // right-hand sides only grow with t, so Gauss-Seidel sweeps from below converge monotonically
-    // to the least solution.
-    for (int sweep = 0; sweep < 1000000; ++sweep) {
+    // to the least solution -- geometrically, with a ratio near cos^2 g, i.e. very slowly for
+    // nearly parallel branches (fig. 1.24c has many). So every 16 sweeps the remaining growth is
+    // extrapolated from the ratio of the last two sweeps' growth; an overshoot only gives a larger
+    // solution (the sweeps never decrease t), which is still valid, just more conservative.
+    std::vector<double> before(m);
+    double previous_growth = 0.0;
+    for (int sweep = 0; sweep < 200000; ++sweep) {
+        before = t;
         bool changed = false;
         for (std::size_t a = 0; a < m; ++a)
             for (std::size_t b = 0; b < m; ++b) {
@@ -186,9 +192,21 @@ std::vector<double> clearance_offsets(std::span<const KnotBranch> branches) {
                     changed = true;
                 }
             }
-        if (!changed) break;
+        if (!changed) return t;
+        double growth = 0.0;
+        for (std::size_t a = 0; a < m; ++a)
+            growth += t[a] - before[a];
+        if (sweep % 16 == 15 && previous_growth > 0.0) {
+            const double ratio = std::min(growth / previous_growth, 0.99);
+            if (ratio > 0.5)
+                for (std::size_t a = 0; a < m; ++a)
+                    t[a] += (t[a] - before[a]) * ratio / (1.0 - ratio);
+        }
+        previous_growth = growth;
     }
-    return t;
+    // Not settled: no finite clearance worth building (the knot is narrowed to nothing and the
+    // mesher keeps the direct stitch).
+    return std::vector<double>(m, std::numeric_limits<double>::infinity());
 }
 
 bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,

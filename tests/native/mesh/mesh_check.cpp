@@ -214,6 +214,10 @@ MeshCheck check_mesh(const std::vector<float>& positions,
         std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
         PMP::self_intersections(mesh, std::back_inserter(pairs));
         r.self_intersections = static_cast<long>(pairs.size());
+        // polygon_soup_to_polygon_mesh adds the faces in input order, so index f is polygon f.
+        for (const auto& [f, g] : pairs)
+            r.intersecting_faces.emplace_back(static_cast<std::size_t>(f.idx()),
+                                              static_cast<std::size_t>(g.idx()));
     }
     return r;
 }

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ramus::test {
@@ -30,6 +31,8 @@ struct MeshCheck {
     bool outward = false;             // CGAL is_outward_oriented on the whole mesh
     std::size_t degenerate_faces = 0; // exactly collinear (exact predicate)
     long self_intersections = -1;     // pairs of faces; -1 when not computed
+    // The intersecting pairs as indices into the input triangles (face f = triangles[3f..3f+2]).
+    std::vector<std::pair<std::size_t, std::size_t>> intersecting_faces;
     double min_angle_deg = 180.0;
     double share_under_10_deg = 0.0;
 

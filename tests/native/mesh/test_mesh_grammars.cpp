@@ -37,6 +37,7 @@ TEST_P(GrammarTrees, MeetTheContractAtEveryResolution) {
         options.derive.steps = c.steps;
         options.width_scale = c.width_scale;
         options.resolution = resolution;
+        options.refine = false; // the direct method (refined trees: test_mesh_refine)
         const Tree tree = grow(grammar, options);
         ASSERT_GT(tree.mesh.triangle_count(), 0u);
         const std::size_t roots = tree.skeleton.roots().size();
@@ -67,13 +68,27 @@ TEST(Grow, StatsJsonHasEveryField) {
     options.derive.steps = 4;
     const Tree tree = grow(grammar, options);
     const std::string json = stats_to_json(tree.stats);
-    for (const char* key : {"\"modules\"", "\"nodes\"", "\"knots\"", "\"inserted_contours\"",
-                            "\"vertices\"", "\"triangles\"", "\"collisions\"", "\"derive\"",
-                            "\"interpret\"", "\"refine\"", "\"mesh\""})
+    for (const char* key : {"\"modules\"",       "\"nodes\"",
+                            "\"knots\"",         "\"inserted_contours\"",
+                            "\"vertices\"",      "\"triangles\"",
+                            "\"collisions\"",    "\"derive\"",
+                            "\"interpret\"",     "\"refine\"",
+                            "\"mesh\"",          "\"knot_kinds\"",
+                            "\"sweep\"",         "\"hull\"",
+                            "\"direct\"",        "\"merged\"",
+                            "\"min_angle_deg\"", "\"share_under_10_deg\"",
+                            "\"fidelity\"",      "\"outside\"",
+                            "\"inside\""})
         EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
     EXPECT_EQ(tree.stats.triangles, tree.mesh.triangle_count());
-    options.refine = true;
-    EXPECT_THROW(grow(grammar, options), Error);
+    EXPECT_TRUE(options.refine); // refinement is the default
+    EXPECT_EQ(tree.stats.knots,
+              tree.stats.knots_sweep + tree.stats.knots_hull + tree.stats.knots_direct);
+    EXPECT_EQ(tree.stats.knots_direct, 0u);
+    options.refine = false;
+    const Tree direct = grow(grammar, options);
+    EXPECT_EQ(direct.stats.knots_direct, direct.stats.knots);
+    EXPECT_EQ(direct.stats.inserted_contours, 0u);
 }
 
 } // namespace

@@ -1,7 +1,7 @@
 """Headless Ramus: grow one tree in Blender and write .blend / .obj / .glb / a PNG render.
 
   blender -b --factory-startup --python scripts/grow_tree.py -- \\
-      (--preset NAME | --grammar FILE) [--steps N] [--seed S] [--resolution R] [--refine]
+      (--preset NAME | --grammar FILE) [--steps N] [--seed S] [--resolution R] [--no-refine]
       [--interval H] [--width-scale W] [--decimate RATIO] --out tree.blend [--out tree.obj ...]
       [--render tree.png] [--samples 16] [--size 640]
 
@@ -37,7 +37,12 @@ def parse_args(argv):
     p.add_argument("--steps", type=int, default=None)
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--resolution", type=int, default=None)
-    p.add_argument("--refine", action="store_true")
+    # Knots are refined by default; --no-refine asks for the direct method (--refine is kept for
+    # old command lines and is the default).
+    p.add_argument("--refine", dest="refine", action="store_true", default=True,
+                   help="refine the knots (the default)")
+    p.add_argument("--no-refine", dest="refine", action="store_false",
+                   help="mesh the knots with the direct method instead")
     p.add_argument("--interval", type=float, default=0.0)
     p.add_argument("--width-scale", type=float, default=None)
     p.add_argument("--decimate", type=float, default=1.0, help="ratio of a Decimate modifier")

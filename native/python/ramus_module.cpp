@@ -655,7 +655,7 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
     const char* text = nullptr;
     Py_ssize_t length = 0;
     int resolution = 8;
-    int refine = 0;
+    int refine = 1;
     PyObject* interval = Py_None;
     PyObject* width_scale = Py_None;
     PyObject* max_triangles = Py_None;
@@ -875,7 +875,7 @@ PyObject* default_limits() {
 
 PyMethodDef module_methods[] = {
     {"grow", as_cfunction(grow), METH_VARARGS | METH_KEYWORDS,
-     "grow(grammar, *, steps=None, seed=None, resolution=8, refine=False, interval=None,\n"
+     "grow(grammar, *, steps=None, seed=None, resolution=8, refine=True, interval=None,\n"
      "     width_scale=None, max_modules=None, max_parameters=None, max_steps=None,\n"
      "     max_expression_depth=None, max_branch_depth=None, max_nodes=None,\n"
      "     max_triangles=None, cancel=None,\n"

@@ -50,7 +50,7 @@ class MESH_OT_ramus_tree_add(bpy.types.Operator, object_utils.AddObjectHelper):
                       description="Random seed of stochastic grammars; -1: the grammar's")
     resolution: IntProperty(name="Resolution", default=8, min=3, max=64,
                             description="Vertices around the thickest branch")
-    refine: BoolProperty(name="Refine Knots", default=False,
+    refine: BoolProperty(name="Refine Knots", default=True,
                          description="Interval refinement at branching knots")
     interval: FloatProperty(name="Interval", default=0.0, min=0.0, soft_max=2.0,
                             description="Refinement interval; 0: automatic")

@@ -17,7 +17,8 @@ class RamusSceneSettings(bpy.types.PropertyGroup):
                        description="-1: the grammar's derivation length")
     seed: IntProperty(name="Seed", default=-1, min=-1, description="-1: the grammar's seed")
     resolution: IntProperty(name="Resolution", default=8, min=3, max=64)
-    refine: BoolProperty(name="Refine Knots", default=False)
+    refine: BoolProperty(name="Refine Knots", default=True,
+                         description="Interval refinement at branching knots (off: direct method)")
     interval: FloatProperty(name="Interval", default=0.0, min=0.0, soft_max=2.0)
     width_scale: FloatProperty(name="Width Scale", default=0.0, min=0.0, soft_max=2.0,
                                precision=4, description="0: the grammar's")

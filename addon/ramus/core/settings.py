@@ -4,7 +4,7 @@ from . import native, species
 
 # The options the add-on exposes, with the defaults the operator uses.
 DEFAULTS = dict(species=species.DEFAULT, grammar="", steps=-1, seed=-1, resolution=8,
-                refine=False, interval=0.0, width_scale=0.0)
+                refine=True, interval=0.0, width_scale=0.0)
 LIMIT_NAMES = ("max_modules", "max_nodes", "max_steps")
 
 

@@ -19,6 +19,7 @@
 #define RAMUS_HAVE_PIPELINE 0 // the mesh stage has not landed: grow() raises NotImplementedError
 #endif
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -545,6 +546,8 @@ PyObject* make_array(ModuleState* st, const char* typecode, const std::vector<T>
 struct GrowResult {
     std::vector<float> positions, radius, distance;
     std::vector<std::int32_t> triangles, branch_order;
+    std::vector<std::int32_t> edges, corner_edges; // grow(edges=True) only
+    bool with_edges = false;
     std::vector<std::uint32_t> instance_kind;
     std::vector<float> instance_size, instance_position, instance_heading, instance_left,
         instance_up;
@@ -561,6 +564,37 @@ void push3(std::vector<float>& out, const auto& v) {
     out.push_back(static_cast<float>(v.z));
 }
 
+// The mesh's edges, numbered in order of first use by the triangles' corners (deterministic), as
+// vertex pairs (lower index first) and the edge of every corner (corner c of triangle t runs from
+// vertex 3t+c to 3t+(c+1)%3). Blender takes both through foreach_set, which spares it
+// update(calc_edges=True), its costliest step when a mesh is filled from Python. Edges sharing a
+// lower vertex are chained per vertex; a vertex has a handful of them, so this is linear.
+void compute_edges(std::size_t vertex_count, const std::vector<std::int32_t>& triangles,
+                   std::vector<std::int32_t>& edges, std::vector<std::int32_t>& corner_edges) {
+    std::vector<std::int32_t> head(vertex_count, -1), next;
+    const std::size_t corners = triangles.size();
+    next.reserve(corners / 2 + 16);
+    edges.clear();
+    edges.reserve(corners + 32);
+    corner_edges.resize(corners);
+    for (std::size_t c = 0; c < corners; ++c) {
+        const std::size_t t = c - c % 3;
+        const std::int32_t a = triangles[c], b = triangles[t + (c - t + 1) % 3];
+        const std::int32_t lo = std::min(a, b), hi = std::max(a, b);
+        std::int32_t e = head[static_cast<std::size_t>(lo)];
+        while (e >= 0 && edges[2 * static_cast<std::size_t>(e) + 1] != hi)
+            e = next[static_cast<std::size_t>(e)];
+        if (e < 0) {
+            e = static_cast<std::int32_t>(next.size());
+            next.push_back(head[static_cast<std::size_t>(lo)]);
+            head[static_cast<std::size_t>(lo)] = e;
+            edges.push_back(lo);
+            edges.push_back(hi);
+        }
+        corner_edges[c] = e;
+    }
+}
+
 void grow_work(const CommonArgs& args, ramus::GrowOptions options, GrowResult& result) {
     const ramus::Grammar grammar =
         ramus::Grammar::parse(args.text, args.filename, &result.warnings, args.derive.limits);
@@ -575,6 +609,9 @@ void grow_work(const CommonArgs& args, ramus::GrowOptions options, GrowResult& r
     result.radius = to_vector<float>(std::move(tree.mesh.radius));
     result.branch_order = to_vector<std::int32_t>(std::move(tree.mesh.branch_order));
     result.distance = to_vector<float>(std::move(tree.mesh.distance));
+    if (result.with_edges)
+        compute_edges(result.positions.size() / 3, result.triangles, result.edges,
+                      result.corner_edges);
     const auto& instances = tree.skeleton.instances;
     result.instance_kind.reserve(instances.size());
     result.instance_size.reserve(instances.size());
@@ -625,6 +662,14 @@ PyObject* result_dict(ModuleState* st, const GrowResult& r) {
                     put(d, "steps", PyLong_FromUnsignedLong(r.steps)) &&
                     put(d, "seed", PyLong_FromUnsignedLongLong(r.seed)) &&
                     put(d, "modules", PyLong_FromUnsignedLongLong(r.modules));
+    if (ok && r.with_edges) {
+        if (!put(d, "edges", make_array(st, "i", r.edges)) ||
+            !put(d, "corner_edges", make_array(st, "i", r.corner_edges)) ||
+            !put(d, "edge_count", PyLong_FromSize_t(r.edges.size() / 2))) {
+            Py_DECREF(d);
+            return nullptr;
+        }
+    }
     if (!ok) {
         Py_DECREF(d);
         return nullptr;
@@ -651,9 +696,11 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
                                      "cancel",
                                      "progress",
                                      "filename",
+                                     "edges",
                                      nullptr};
     const char* text = nullptr;
     Py_ssize_t length = 0;
+    int edges = 0;
     int resolution = 8;
     int refine = 1;
     PyObject* interval = Py_None;
@@ -662,10 +709,11 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
     const char* filename = "<grammar>";
     RawCommon raw;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwargs, "s#|$OOipOOOOOOOOOOOs:grow", const_cast<char**>(keywords), &text, &length,
-            &raw.steps, &raw.seed, &resolution, &refine, &interval, &width_scale, &raw.max_modules,
-            &raw.max_parameters, &raw.max_steps, &raw.max_expression_depth, &raw.max_branch_depth,
-            &raw.max_nodes, &max_triangles, &raw.cancel, &raw.progress, &filename))
+            args, kwargs, "s#|$OOipOOOOOOOOOOOsp:grow", const_cast<char**>(keywords), &text,
+            &length, &raw.steps, &raw.seed, &resolution, &refine, &interval, &width_scale,
+            &raw.max_modules, &raw.max_parameters, &raw.max_steps, &raw.max_expression_depth,
+            &raw.max_branch_depth, &raw.max_nodes, &max_triangles, &raw.cancel, &raw.progress,
+            &filename, &edges))
         return nullptr;
 
     CommonArgs common;
@@ -687,6 +735,7 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
     if (common.max_nodes) options.max_nodes = *common.max_nodes;
 
     GrowResult result;
+    result.with_edges = edges != 0;
     Failure failure;
     PyThreadState* thread = PyEval_SaveThread();
     guarded(failure, [&] { grow_work(common, options, result); });
@@ -879,11 +928,14 @@ PyMethodDef module_methods[] = {
      "     width_scale=None, max_modules=None, max_parameters=None, max_steps=None,\n"
      "     max_expression_depth=None, max_branch_depth=None, max_nodes=None,\n"
      "     max_triangles=None, cancel=None,\n"
-     "     progress=None, filename='<grammar>')\n--\n\n"
+     "     progress=None, filename='<grammar>', edges=False)\n--\n\n"
      "Grows one tree from cpfg grammar text. Returns a dict: positions (array 'f', x y z per\n"
      "vertex), triangles (array 'i', 3 vertex indices each), radius/distance (array 'f') and\n"
      "branch_order (array 'i') per vertex, instances (dict of arrays), stats (dict), warnings\n"
      "(list of str), steps, seed, modules. None keeps the grammar's or the core's default.\n"
+     "edges=True adds edges (array 'i', 2 vertex indices each, lower first), corner_edges\n"
+     "(array 'i', the edge of corner c of triangle t, from vertex 3t+c to 3t+(c+1)%3) and\n"
+     "edge_count, so Blender can skip update(calc_edges=True).\n"
      "Raises GrammarError, LimitError, CancelledError, ValueError, MemoryError."},
     {"skeleton", as_cfunction(skeleton), METH_VARARGS | METH_KEYWORDS,
      "skeleton(grammar, *, steps=None, seed=None, width_scale=None, max_modules=None, ...,\n"

@@ -130,6 +130,25 @@ class ModuleTest(unittest.TestCase):
                             _ramus.derive(STOCHASTIC, steps=3, seed=12))
         self.assertNotEqual(a["positions"].tobytes(), c["positions"].tobytes())
 
+    def test_edges(self):
+        # edges=True numbers the edges of the closed mesh: each corner's edge joins its two
+        # vertices, every edge is used by exactly two corners, the numbering is deterministic.
+        a = grow_or_skip(self, PLANT, steps=2, edges=True)
+        self.assertNotIn("edges", _ramus.grow(PLANT, steps=2))
+        tris, edges, corner_edges = a["triangles"], a["edges"], a["corner_edges"]
+        self.assertEqual((edges.typecode, corner_edges.typecode), ("i", "i"))
+        self.assertEqual(len(edges), 2 * a["edge_count"])
+        self.assertEqual(len(corner_edges), len(tris))
+        uses = [0] * a["edge_count"]
+        for c, e in enumerate(corner_edges):
+            t = c - c % 3
+            pair = sorted((tris[c], tris[t + (c - t + 1) % 3]))
+            self.assertEqual([edges[2 * e], edges[2 * e + 1]], pair)
+            uses[e] += 1
+        self.assertEqual(set(uses), {2})
+        b = _ramus.grow(PLANT, steps=2, edges=True)
+        self.assertEqual(a["edges"].tobytes(), b["edges"].tobytes())
+
     def test_skeleton(self):
         # F F[+F]... : one piece, a root and one node per drawn segment, parents before children.
         s = _ramus.skeleton("axiom: !(2)F[+F]F\nendlsystem\n", width_scale=0.5)

@@ -26,16 +26,26 @@ def fill_mesh(mesh, tree, smooth=True):
     mesh.clear_geometry()
     mesh.vertices.add(n)
     mesh.vertices.foreach_set("co", tree["positions"])
+    # Edges from the core (grow(edges=True)) spare Blender update(calc_edges=True), more than half
+    # of the transfer's time (docs/benchmarks.md, "Into Blender").
+    edges = "edges" in tree and "corner_edges" in tree
+    if edges:
+        mesh.edges.add(tree["edge_count"])
+        mesh.edges.foreach_set("vertices", tree["edges"])
     mesh.loops.add(3 * t)
     if hasattr(mesh, "corner_verts"):  # Blender 3.6+ stores corners as a plain int attribute
         mesh.corner_verts.foreach_set("value", tree["triangles"])
+        if edges:
+            mesh.corner_edges.foreach_set("value", tree["corner_edges"])
     else:
         mesh.loops.foreach_set("vertex_index", tree["triangles"])
+        if edges:
+            mesh.loops.foreach_set("edge_index", tree["corner_edges"])
     mesh.polygons.add(t)
     mesh.polygons.foreach_set("loop_start", array('i', range(0, 3 * t, 3)))
     if not bpy.types.MeshPolygon.bl_rna.properties["loop_total"].is_readonly:
         mesh.polygons.foreach_set("loop_total", array('i', [3]) * t)
-    mesh.update(calc_edges=True)
+    mesh.update(calc_edges=not edges)
     if hasattr(mesh, "shade_smooth"):  # 4.1+
         mesh.shade_smooth() if smooth else mesh.shade_flat()
     else:

@@ -39,7 +39,8 @@ def grow(grammar="", species_id=species.DEFAULT, filename=None, **options):
     text = grammar_text(grammar, species_id)
     if filename is None:
         filename = "<grammar>" if grammar.strip() else species_id + ".l"
-    return ramus.grow(text, **grow_kwargs(filename=filename, **options))
+    # edges=True: the core numbers the edges too, so fill_mesh skips Blender's calc_edges.
+    return ramus.grow(text, edges=True, **grow_kwargs(filename=filename, **options))
 
 
 def describe_error(exc):

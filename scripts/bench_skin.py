@@ -1,0 +1,317 @@
+"""Ramus against Blender's Skin modifier, and Ramus' grammar-to-Blender-object cost, in ONE Blender.
+
+  blender -b --factory-startup --python-exit-code 1 --python scripts/bench_skin.py -- \\
+      [--addon-dir build/addon] [--out build/bench/results/blender.json] [--quick]
+
+For every case the same skeleton (Ramus' own nodes and radii, `_ramus.skeleton`) is meshed twice:
+
+- Skin: a vertices + edges mesh, the Skin modifier with the node radii as skin radii and each
+  piece's root marked, evaluated through the depsgraph (what `modifier_apply` runs);
+- Ramus: `_ramus.grow` on the same grammar and options plus the add-on's `fill_mesh` (foreach_set
+  transfer into a Blender mesh).
+
+Both results are checked with bmesh (non-manifold and boundary edges, non-manifold vertices) and a
+BVH self-overlap test (pairs of triangles that intersect without sharing a vertex). Triangles are
+counted after triangulation (Skin makes quads). Times are the median of --repeat runs. A second
+part measures the Blender transfer alone and grow + transfer for trees up to 10^6+ triangles.
+`scripts/bench` runs this and writes the tables into docs/benchmarks.md.
+"""
+import argparse
+import hashlib
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from array import array
+
+import bmesh
+import bpy
+from mathutils.bvhtree import BVHTree
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+GRAMMARS = os.path.join(ROOT, "tests", "data", "grammars")
+
+
+def parse_args():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    p = argparse.ArgumentParser(prog="bench_skin.py")
+    p.add_argument("--addon-dir", default=os.path.join(ROOT, "build", "addon"),
+                   help="folder holding the built add-on package ramus/ (with _ramus.abi3.so)")
+    p.add_argument("--out", default=os.path.join(ROOT, "build", "bench", "results", "blender.json"))
+    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--quick", action="store_true", help="small cases only (a smoke run)")
+    p.add_argument("--large", action="store_true",
+                   help="also Skin at 8,191 and 16,383 segments (Skin is quadratic: ~15 min)")
+    p.add_argument("--skin-cache", default=os.path.join(ROOT, "build", "bench", "results",
+                                                         "skin_cache.json"),
+                   help="Skin results by skeleton hash and Blender version, reused between runs "
+                        "(Skin's result does not depend on Ramus' mesher); '' disables it")
+    return p.parse_args(argv)
+
+
+def median_time(fn, repeat, warm_up=True, once_over=2.0):
+    """Median of `repeat` timed calls after one untimed warm-up call; a single call when one takes
+    longer than `once_over` seconds."""
+    if warm_up:
+        fn()
+    times, result = [], None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t)
+        if times[-1] > once_over:
+            break
+    return statistics.median(times), result
+
+
+def skeleton_key(skeleton):
+    h = hashlib.sha1()
+    for key in ("positions", "parents", "radius"):
+        h.update(skeleton[key].tobytes())
+    return "%s/%s" % (bpy.app.version_string, h.hexdigest())
+
+
+def new_object(name, mesh):
+    obj = bpy.data.objects.new(name, mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+def remove_object(obj):
+    mesh = obj.data
+    bpy.data.objects.remove(obj)
+    if mesh is not None and mesh.users == 0:
+        bpy.data.meshes.remove(mesh)
+
+
+def check_mesh(mesh):
+    """Triangles after triangulation, bmesh validity and BVH self-overlap of `mesh`."""
+    bm = bmesh.new()
+    bm.from_mesh(mesh)
+    bmesh.ops.triangulate(bm, faces=bm.faces[:])
+    bm.faces.ensure_lookup_table()
+    bm.verts.index_update()
+    result = {
+        "triangles": len(bm.faces),
+        "vertices": len(bm.verts),
+        "boundary_edges": sum(1 for e in bm.edges if e.is_boundary),
+        "non_manifold_edges": sum(1 for e in bm.edges if not e.is_manifold and not e.is_boundary),
+        "non_manifold_verts": sum(1 for v in bm.verts if not v.is_manifold),
+    }
+    tree = BVHTree.FromBMesh(bm)
+    corners = [{v.index for v in f.verts} for f in bm.faces]
+    overlapping = set()
+    for i, j in tree.overlap(tree):
+        if i < j and not (corners[i] & corners[j]):
+            overlapping.add((i, j))
+    result["self_overlapping_pairs"] = len(overlapping)
+    result["faces_in_overlaps"] = len({k for pair in overlapping for k in pair})
+    bm.free()
+    return result
+
+
+def skin_mesh(skeleton):
+    """Blender's Skin modifier on the skeleton: returns (seconds, evaluated mesh copy)."""
+    n = skeleton["node_count"]
+    parents = skeleton["parents"]
+    edges = array('i')
+    for child in range(n):
+        p = parents[child]
+        if p >= 0:
+            edges.append(p)
+            edges.append(child)
+
+    def build_and_evaluate():
+        mesh = bpy.data.meshes.new("skin input")
+        mesh.vertices.add(n)
+        mesh.vertices.foreach_set("co", skeleton["positions"])
+        mesh.edges.add(len(edges) // 2)
+        mesh.edges.foreach_set("vertices", edges)
+        mesh.update()
+        obj = new_object("skin", mesh)
+        mod = obj.modifiers.new("Skin", 'SKIN')
+        mod.branch_smoothing = 0.0
+        layer = mesh.skin_vertices[0].data
+        radii = array('f', bytes(8 * n))
+        r = skeleton["radius"]
+        radii[0::2] = r
+        radii[1::2] = r
+        layer.foreach_set("radius", radii)
+        layer.foreach_set("use_root", [p < 0 for p in parents])
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        evaluated = obj.evaluated_get(depsgraph)
+        out = bpy.data.meshes.new_from_object(evaluated)
+        remove_object(obj)
+        return out
+
+    return build_and_evaluate
+
+
+def ramus_mesh(fill_mesh, grow):
+    made = []
+
+    def grow_and_transfer():
+        while len(made) > 0:  # the previous call's mesh (timed calls keep only the last one)
+            bpy.data.meshes.remove(made.pop())
+        tree = grow()
+        mesh = bpy.data.meshes.new("ramus")
+        fill_mesh(mesh, tree)
+        made.append(mesh)
+        return mesh, tree
+    return grow_and_transfer
+
+
+def transfer_breakdown(tree):
+    """fill_mesh's steps timed one by one (Blender 3.4 API), in seconds."""
+    n, t = tree["vertex_count"], tree["triangle_count"]
+    mesh = bpy.data.meshes.new("transfer")
+    steps = {}
+
+    def step(name, fn):
+        s = time.perf_counter()
+        fn()
+        steps[name] = time.perf_counter() - s
+
+    step("vertices", lambda: (mesh.vertices.add(n), mesh.vertices.foreach_set("co", tree["positions"])))
+    step("loops", lambda: (mesh.loops.add(3 * t),
+                           mesh.loops.foreach_set("vertex_index", tree["triangles"])))
+    step("loop_start array", lambda: steps.setdefault("_ls", array('i', range(0, 3 * t, 3))))
+    step("polygons", lambda: (mesh.polygons.add(t),
+                              mesh.polygons.foreach_set("loop_start", steps["_ls"]),
+                              mesh.polygons.foreach_set("loop_total", array('i', [3]) * t)))
+    step("update(calc_edges)", lambda: mesh.update(calc_edges=True))
+    step("smooth", lambda: mesh.polygons.foreach_set("use_smooth", [True] * t))
+    for name, kind in (("radius", 'FLOAT'), ("distance", 'FLOAT'), ("branch_order", 'INT')):
+        step("attribute " + name,
+             lambda name=name, kind=kind: mesh.attributes.new(name, kind, 'POINT').data.foreach_set(
+                 "value", tree[name]))
+    step("update", lambda: mesh.update())
+    steps.pop("_ls")
+    bpy.data.meshes.remove(mesh)
+    return steps
+
+
+def main():
+    args = parse_args()
+    sys.path.insert(0, os.path.abspath(args.addon_dir))
+    from ramus import _ramus  # noqa: E402  (the built add-on's binary)
+    from ramus.blender.mesh import fill_mesh  # noqa: E402
+
+    def grammar(name):
+        with open(os.path.join(GRAMMARS, name)) as f:
+            return f.read()
+
+    honda, stochastic = grammar("abop_2_6a.l"), grammar("stochastic_tree.l")
+    skin_cases = [("abop_2_6a", honda, 0.01, s) for s in (7, 9, 10, 11, 12)]
+    skin_cases += [("stochastic_tree", stochastic, None, s) for s in (8, 10, 12, 13)]
+    if args.large:
+        skin_cases += [("abop_2_6a", honda, 0.01, s) for s in (13, 14)]
+    cache = {}
+    if args.skin_cache and os.path.exists(args.skin_cache):
+        with open(args.skin_cache) as f:
+            cache = json.load(f)
+    scale_cases = []
+    for refine in (True, False):
+        scale_cases += [("abop_2_6a", honda, 0.01, s, refine) for s in range(7, 17 if refine else 18)]
+        scale_cases += [("stochastic_tree", stochastic, None, s, refine)
+                        for s in (8, 10, 12, 14, 16, 18)]
+    if args.quick:
+        skin_cases = [c for c in skin_cases if c[3] <= 9]
+        scale_cases = [c for c in scale_cases if c[3] <= 9]
+
+    report = {"blender": bpy.app.version_string, "python": platform.python_version(),
+              "date": time.strftime("%Y-%m-%d", time.gmtime()), "skin": [], "transfer": []}
+    for name, text, width_scale, steps in skin_cases:
+        options = {"steps": steps}
+        if width_scale is not None:
+            options["width_scale"] = width_scale
+        skeleton = _ramus.skeleton(text, **options)
+        segments = sum(1 for p in skeleton["parents"] if p >= 0)
+        # Ramus: direct at resolution 4 (Skin's cross-sections are 4-sided), direct and refined
+        # (the default) at the default resolution 8.
+        for variant, resolution, refine in (("direct r4", 4, False), ("direct r8", 8, False),
+                                            ("refined r8", 8, True)):
+            grow = lambda: _ramus.grow(text, resolution=resolution, refine=refine,  # noqa: E731
+                                       **options)
+            try:
+                ramus_s, (ramus_m, tree) = median_time(ramus_mesh(fill_mesh, grow), args.repeat)
+            except _ramus.Error as e:  # refinement missing from this build
+                print("skip %s: %s" % (variant, e))
+                continue
+            grow_s, _ = median_time(grow, args.repeat)
+            row = {"grammar": name, "steps": steps, "segments": segments,
+                   "nodes": skeleton["node_count"], "variant": variant, "resolution": resolution,
+                   "refine": refine, "ramus_s": ramus_s, "ramus_grow_s": grow_s,
+                   "ramus": check_mesh(ramus_m), "ramus_stats": tree["stats"]}
+            bpy.data.meshes.remove(ramus_m)
+            key = skeleton_key(skeleton)
+            if key in cache:
+                skin_s, skin_check = cache[key]["skin_s"], cache[key]["skin"]
+            else:
+                skin_s, skin_m = median_time(skin_mesh(skeleton), args.repeat,
+                                             warm_up=segments < 2000)
+                skin_check = check_mesh(skin_m)
+                bpy.data.meshes.remove(skin_m)
+                cache[key] = {"skin_s": skin_s, "skin": skin_check, "grammar": name,
+                              "steps": steps, "date": report["date"]}
+                if args.skin_cache:
+                    os.makedirs(os.path.dirname(os.path.abspath(args.skin_cache)), exist_ok=True)
+                    with open(args.skin_cache, "w") as f:
+                        json.dump(cache, f, indent=1)
+            row.update(skin_s=skin_s, skin=skin_check)
+            report["skin"].append(row)
+            print("skin %-16s steps %2d segments %6d %-10s: Skin %.4f s %7d tris | Ramus %.4f s "
+                  "%7d tris | %.0fx" % (name, steps, segments, variant, skin_s,
+                                        skin_check["triangles"], ramus_s,
+                                        row["ramus"]["triangles"], skin_s / ramus_s), flush=True)
+
+    for name, text, width_scale, steps, refine in scale_cases:
+        options = {"steps": steps}
+        if width_scale is not None:
+            options["width_scale"] = width_scale
+        grow = lambda: _ramus.grow(text, refine=refine, **options)  # noqa: E731
+        try:
+            grow_s, tree = median_time(grow, args.repeat)
+        except _ramus.Error as e:
+            print("skip: %s" % e)
+            continue
+
+        def transfer():
+            mesh = bpy.data.meshes.new("ramus")
+            fill_mesh(mesh, tree)
+            return mesh
+
+        def end_to_end():
+            mesh = bpy.data.meshes.new("ramus")
+            fill_mesh(mesh, grow())
+            obj = new_object("tree", mesh)
+            return obj
+
+        transfer_s, mesh = median_time(transfer, args.repeat)
+        bpy.data.meshes.remove(mesh)
+        e2e_s, obj = median_time(end_to_end, args.repeat)
+        for o in [o for o in bpy.data.objects if o.name.startswith("tree")]:
+            remove_object(o)
+        row = {"grammar": name, "steps": steps, "refine": refine,
+               "segments": tree["stats"]["nodes"],
+               "triangles": tree["triangle_count"], "vertices": tree["vertex_count"],
+               "grow_s": grow_s, "transfer_s": transfer_s, "end_to_end_s": e2e_s,
+               "stats": tree["stats"]}
+        if tree["triangle_count"] >= 1_000_000 and "breakdown" not in report:
+            report["breakdown"] = {"grammar": name, "steps": steps, "refine": refine,
+                                   "triangles": tree["triangle_count"],
+                                   "steps_s": transfer_breakdown(tree)}
+        report["transfer"].append(row)
+        print("transfer %-16s steps %2d refine %d: %8d tris grow %.4f s transfer %.4f s end-to-end %.4f s"
+              % (name, steps, refine, tree["triangle_count"], grow_s, transfer_s, e2e_s), flush=True)
+
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, "w") as f:
+        json.dump(report, f, indent=1)
+    print("wrote", args.out)
+
+
+if __name__ == "__main__":
+    main()

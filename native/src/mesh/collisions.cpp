@@ -187,9 +187,19 @@ CollisionReport find_collisions(const Skeleton& skeleton) {
             node = up;
         }
     };
+    double largest_radius = 0.0;
+    for (const Capsule& c : capsules)
+        largest_radius = std::max(largest_radius, c.radius);
+    // Segment a's reach is walked once, for the largest budget any partner can need, and stamped
+    // per node, so each candidate pair costs one walk of b's reach instead of |reach a| x
+    // |reach b| comparisons (fat, stacked segments make both lists long).
+    std::vector<std::uint32_t> stamp(n, 0);
+    std::vector<double> length_from_a(n, 0.0);
     std::vector<std::pair<NodeId, double>> reach_a, reach_b;
     for (std::size_t i = 0; i < capsules.size(); ++i) {
         const Capsule& a = capsules[i];
+        const auto generation = static_cast<std::uint32_t>(i + 1);
+        bool reach_a_known = false;
         bvh.query(a.lo, a.hi, [&](std::int32_t j) {
             if (static_cast<std::size_t>(j) <= i) return;
             const Capsule& b = capsules[static_cast<std::size_t>(j)];
@@ -198,11 +208,24 @@ CollisionReport find_collisions(const Skeleton& skeleton) {
             if (segment_distance_squared(a.a, a.b, b.a, b.b) > touch * touch) return;
             // Adjacent through the tree within their own thickness: part of a knot, not a
             // collision.
-            reach(a, touch, reach_a);
+            if (!reach_a_known) {
+                reach(a, a.radius + largest_radius, reach_a);
+                for (const auto& [node, length] : reach_a) {
+                    stamp[static_cast<std::size_t>(node)] = generation;
+                    length_from_a[static_cast<std::size_t>(node)] = length;
+                }
+                reach_a_known = true;
+            }
             reach(b, touch, reach_b);
-            for (const auto& [node_a, length_a] : reach_a)
-                for (const auto& [node_b, length_b] : reach_b)
-                    if (node_a == node_b && length_a + length_b <= touch) return;
+            for (const auto& [node_b, length_b] : reach_b) {
+                const auto k = static_cast<std::size_t>(node_b);
+                // The first node of b's upward path that a also reaches is their lowest common
+                // one, where both path lengths are smallest: it alone decides.
+                if (stamp[k] == generation) {
+                    if (length_from_a[k] + length_b <= touch) return;
+                    break;
+                }
+            }
             report.pairs.emplace_back(std::min(a.node, b.node), std::max(a.node, b.node));
         });
     }

@@ -229,7 +229,7 @@ def transfer_block(results):
     bd = data.get("breakdown")
     if bd:
         total = sum(bd["steps_s"].values())
-        text += ("\n\nWhere `fill_mesh`'s time goes at %s triangles (%s, %d steps, %s): " % (
+        text += ("\n\nWhere the time of Blender's own path (`update(calc_edges=True)`, what `fill_mesh` did before `grow(edges=True)`) goes at %s triangles (%s, %d steps, %s): " % (
             count(bd["triangles"]), bd["grammar"], bd["steps"],
             "refined" if bd.get("refine", True) else "direct") + ", ".join(
                 "%s %s (%.0f %%)" % (k, ms(v), 100 * v / total) for k, v in

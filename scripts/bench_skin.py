@@ -206,8 +206,9 @@ def main():
     honda, stochastic = grammar("abop_2_6a.l"), grammar("stochastic_tree.l")
     skin_cases = [("abop_2_6a", honda, 0.01, s) for s in (7, 9, 10, 11, 12)]
     skin_cases += [("stochastic_tree", stochastic, None, s) for s in (8, 10, 12, 13)]
-    if args.large:
-        skin_cases += [("abop_2_6a", honda, 0.01, s) for s in (13, 14)]
+    # The large cases run with --large; without it they are shown when the cache holds them.
+    large = [("abop_2_6a", honda, 0.01, s) for s in (13, 14)]
+    skin_cases += large
     cache = {}
     if args.skin_cache and os.path.exists(args.skin_cache):
         with open(args.skin_cache) as f:
@@ -229,11 +230,14 @@ def main():
             options["width_scale"] = width_scale
         skeleton = _ramus.skeleton(text, **options)
         segments = sum(1 for p in skeleton["parents"] if p >= 0)
+        if (name, text, width_scale, steps) in large and not args.large and \
+                skeleton_key(skeleton) not in cache:
+            continue
         # Ramus: direct at resolution 4 (Skin's cross-sections are 4-sided), direct and refined
         # (the default) at the default resolution 8.
         for variant, resolution, refine in (("direct r4", 4, False), ("direct r8", 8, False),
                                             ("refined r8", 8, True)):
-            grow = lambda: _ramus.grow(text, resolution=resolution, refine=refine,  # noqa: E731
+            grow = lambda: _ramus.grow(text, resolution=resolution, refine=refine, edges=True,  # noqa: E731
                                        **options)
             try:
                 ramus_s, (ramus_m, tree) = median_time(ramus_mesh(fill_mesh, grow), args.repeat)
@@ -271,7 +275,7 @@ def main():
         options = {"steps": steps}
         if width_scale is not None:
             options["width_scale"] = width_scale
-        grow = lambda: _ramus.grow(text, refine=refine, **options)  # noqa: E731
+        grow = lambda: _ramus.grow(text, refine=refine, edges=True, **options)  # noqa: E731
         try:
             grow_s, tree = median_time(grow, args.repeat)
         except _ramus.Error as e:

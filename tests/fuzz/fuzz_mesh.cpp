@@ -1,4 +1,4 @@
-// The whole pipeline from text to mesh with small limits. Beyond not crashing, the mesh must
+// The whole pipeline from text to mesh (direct or refined knots) with small limits. Beyond not crashing, the mesh must
 // satisfy the invariants any caller relies on: indices in range and finite coordinates.
 #include "fuzz_limits.hpp"
 #include "ramus/mesh.hpp"
@@ -8,9 +8,11 @@
 #include <cstdlib>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    // The input's length picks the resolution, so the fuzzer explores ring sizes too while every
-    // seed stays a plain grammar file.
+    // The input's length picks the resolution and whether knots are refined, so the fuzzer
+    // explores both mesh constructions and many ring sizes while every seed stays a plain
+    // grammar file.
     const int resolution = 3 + static_cast<int>(size % 14);
+    const bool refine = (size / 14) % 4 != 0; // mostly the default, refined knots
     try {
         const auto grammar = ramus::Grammar::parse(ramus::fuzz::as_text(data, size),
                                                    "fuzz.l", nullptr, ramus::fuzz::small_limits());
@@ -18,13 +20,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto derivation = ramus::derive(grammar, options);
         const auto drawn = ramus::drawn_word(grammar, derivation.word, options);
         ramus::InterpretOptions interpret_options;
-        interpret_options.max_nodes = 4'000;
+        interpret_options.max_nodes = 1'500;
         interpret_options.limits = options.limits;
         const auto skeleton =
             ramus::interpret(drawn, grammar.symbols(), grammar.turtle(), interpret_options);
         ramus::MeshOptions mesh_options;
         mesh_options.resolution = resolution;
-        mesh_options.max_triangles = 400'000;
+        mesh_options.refine = refine;
+        mesh_options.max_triangles = 150'000;
         const auto mesh = ramus::mesh_direct(skeleton, mesh_options);
         const auto vertices = static_cast<std::int64_t>(mesh.vertex_count());
         for (float c : mesh.positions)

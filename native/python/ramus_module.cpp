@@ -186,6 +186,7 @@ struct Failure {
     std::string limit;
     std::uint64_t value = 0;
     std::string how_to_raise;
+    std::string option; // the keyword argument that raises the limit, e.g. "max_modules"
 };
 
 template <typename Work> void guarded(Failure& failure, Work&& work) noexcept {
@@ -201,6 +202,7 @@ template <typename Work> void guarded(Failure& failure, Work&& work) noexcept {
         failure.limit = e.limit();
         failure.value = e.value();
         failure.how_to_raise = e.how_to_raise();
+        failure.option = e.option();
     } catch (const ramus::CancelledError& e) {
         failure.kind = Failure::Kind::cancelled;
         failure.message = e.what();
@@ -326,6 +328,7 @@ PyObject* raise(ModuleState* st, const Failure& failure) {
         ok = set_attr(exc, "limit", to_str(failure.limit)) &&
              set_attr(exc, "value", PyLong_FromUnsignedLongLong(failure.value)) &&
              set_attr(exc, "how_to_raise", to_str(failure.how_to_raise)) &&
+             set_attr(exc, "option", to_str(failure.option)) &&
              set_attr(exc, "message", Py_NewRef(message));
     }
     Py_DECREF(message);
@@ -1001,8 +1004,9 @@ int module_exec(PyObject* module) {
         return -1;
     st->limit_error = new_exception(
         "ramus.LimitError",
-        "A configured limit was reached. Attributes: limit (its keyword, e.g. 'max_modules'), "
-        "value, how_to_raise, message.",
+        "A configured limit was reached. Attributes: limit (what was limited, in words), value, "
+        "how_to_raise, option (the keyword argument that raises it, e.g. 'max_modules'), "
+        "message.",
         st->error, nullptr);
     if (st->limit_error == nullptr ||
         PyModule_AddObjectRef(module, "LimitError", st->limit_error) < 0)

@@ -206,6 +206,7 @@ class ModuleTest(unittest.TestCase):
         e = cm.exception
         self.assertTrue(e.limit)
         self.assertEqual(e.value, 10_000)
+        self.assertEqual(e.option, "max_modules")  # the keyword that raises it
         self.assertIn("limit", str(e))
         with self.assertRaises(_ramus.LimitError):
             grow_or_skip(self, EXPLODING, steps=40, max_modules=10_000)

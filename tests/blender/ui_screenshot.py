@@ -6,8 +6,9 @@ Runs Blender with its window (under Xvfb, software OpenGL) and a scratch user fo
 (BLENDER_USER_SCRIPTS / BLENDER_USER_CONFIG, whose userpref.blend turns the splash off), installs
 the add-on zip, opens the grammar of the default species in a text editor, runs Generate through
 its interactive (modal, threaded) path, waits for the tree, clicks the sidebar's "Ramus" tab and
-saves a screenshot of the whole window. Exits non-zero when any step fails, the tree does not
-appear, the sidebar shows no stats, or the picture is blank.
+saves a screenshot of the whole window. Before that it checks that Add > Mesh > Ramus Tree,
+invoked from the UI, starts from the add-on preferences' defaults. Exits non-zero when any step
+fails, the tree does not appear, the sidebar shows no stats, or the picture is blank.
 """
 import os
 import sys
@@ -55,11 +56,42 @@ def region_of(area, kind):
     return next(r for r in area.regions if r.type == kind)
 
 
+def check_menu_defaults():
+    """Add > Mesh > Ramus Tree invoked from the UI starts from the add-on preferences' defaults,
+    and what the caller sets still wins (invoke needs a window: this is the test that has one)."""
+    prefs = bpy.context.preferences.addons["ramus"].preferences
+    saved = (prefs.default_species, prefs.default_resolution, prefs.default_decimate_ratio)
+    prefs.default_species, prefs.default_resolution = "abop_1_24d", 4
+    prefs.default_decimate_ratio = 0.5
+    window, area = window_and_view3d()
+    try:
+        for explicit, expected_resolution in (({}, 4), ({"resolution": 6}, 6)):
+            before = set(bpy.data.objects)
+            with bpy.context.temp_override(window=window, area=area,
+                                           region=region_of(area, 'WINDOW')):
+                result = bpy.ops.mesh.ramus_tree_add('INVOKE_DEFAULT', steps=3, **explicit)
+            made = [o for o in bpy.data.objects if o not in before and "ramus_tree" in o]
+            if result != {'FINISHED'} or len(made) != 1:
+                fail("the Add menu operator made %d trees (%s)" % (len(made), result))
+            record = made[0]["ramus_tree"]
+            decimate = made[0].modifiers.get("Ramus Decimate")
+            if (record["species"] != "abop_1_24d" or record["resolution"] != expected_resolution
+                    or record["steps"] != 3 or decimate is None
+                    or abs(decimate.ratio - 0.5) > 1e-6):
+                fail("menu defaults not applied: %s" % dict(record))
+            for obj in made + [c for c in made[0].children]:
+                bpy.data.objects.remove(obj)
+    finally:
+        prefs.default_species, prefs.default_resolution, prefs.default_decimate_ratio = saved
+    print("ui_screenshot: the Add menu starts from the preferences' defaults")
+
+
 def setup():
     bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
     bpy.ops.preferences.addon_enable(module="ramus")
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
+    check_menu_defaults()
     bpy.ops.ramus.text_new(species="abop_2_6a")
     text = bpy.context.scene.ramus.text
     if text is None:

@@ -9,7 +9,7 @@ from bpy_extras import object_utils
 
 from ..core import native, settings, species
 from . import mesh as tree_mesh
-from .preferences import preferences
+from .preferences import DEFAULTS, preferences
 
 SPECIES_ITEMS = [(s.id, s.label, s.description) for s in species.SPECIES]
 
@@ -89,6 +89,15 @@ class MESH_OT_ramus_tree_add(bpy.types.Operator, object_utils.AddObjectHelper):
         layout.prop(self, "align")
         layout.prop(self, "location")
         layout.prop(self, "rotation")
+
+    def invoke(self, context, event):
+        # From the menu: the add-on preferences' defaults, for what the caller did not set.
+        prefs = preferences(context)
+        if prefs is not None:
+            for name in DEFAULTS:
+                if not self.properties.is_property_set(name):
+                    setattr(self, name, getattr(prefs, "default_" + name))
+        return self.execute(context)
 
     def execute(self, context):
         try:

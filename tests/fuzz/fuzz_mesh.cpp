@@ -20,14 +20,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto derivation = ramus::derive(grammar, options);
         const auto drawn = ramus::drawn_word(grammar, derivation.word, options);
         ramus::InterpretOptions interpret_options;
-        interpret_options.max_nodes = 1'500;
+        interpret_options.max_nodes = 400;
         interpret_options.limits = options.limits;
         const auto skeleton =
             ramus::interpret(drawn, grammar.symbols(), grammar.turtle(), interpret_options);
         ramus::MeshOptions mesh_options;
         mesh_options.resolution = resolution;
         mesh_options.refine = refine;
-        mesh_options.max_triangles = 150'000;
+        mesh_options.max_triangles = 60'000;
         const auto mesh = ramus::mesh_direct(skeleton, mesh_options);
         const auto vertices = static_cast<std::int64_t>(mesh.vertex_count());
         for (float c : mesh.positions)

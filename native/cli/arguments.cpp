@@ -1,8 +1,8 @@
 #include "arguments.hpp"
 
 #include <cerrno>
-#include <cmath>
 #include <charconv>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
@@ -15,7 +15,9 @@ ArgumentParser::ArgumentParser(std::string command, std::string synopsis, std::s
     : command_(std::move(command)), synopsis_(std::move(synopsis)),
       description_(std::move(description)) {}
 
-void ArgumentParser::add(Option option) { options_.push_back(std::move(option)); }
+void ArgumentParser::add(Option option) {
+    options_.push_back(std::move(option));
+}
 
 void ArgumentParser::add_limits(Limits& limits) {
     auto u64 = [](std::uint64_t& field, std::string name) {
@@ -28,31 +30,35 @@ void ArgumentParser::add_limits(Limits& limits) {
             field = static_cast<std::uint32_t>(value);
         };
     };
-    add({"--max-modules", "N", "most modules in one word (default " +
-                                   std::to_string(Limits{}.max_modules) + ")",
+    add({"--max-modules", "N",
+         "most modules in one word (default " + std::to_string(Limits{}.max_modules) + ")",
          u64(limits.max_modules, "--max-modules")});
-    add({"--max-parameters", "N", "most parameters in one word (default " +
-                                      std::to_string(Limits{}.max_parameters) + ")",
+    add({"--max-parameters", "N",
+         "most parameters in one word (default " + std::to_string(Limits{}.max_parameters) + ")",
          u64(limits.max_parameters, "--max-parameters")});
-    add({"--max-steps", "N", "most derivation steps (default " +
-                                 std::to_string(Limits{}.max_steps) + ")",
+    add({"--max-steps", "N",
+         "most derivation steps (default " + std::to_string(Limits{}.max_steps) + ")",
          u32(limits.max_steps, "--max-steps")});
-    add({"--max-expression-depth", "N", "deepest expression nesting (default " +
-                                            std::to_string(Limits{}.max_expression_depth) + ")",
+    add({"--max-expression-depth", "N",
+         "deepest expression nesting (default " + std::to_string(Limits{}.max_expression_depth) +
+             ")",
          u32(limits.max_expression_depth, "--max-expression-depth")});
-    add({"--max-branch-depth", "N", "deepest nesting of [ ] (default " +
-                                        std::to_string(Limits{}.max_branch_depth) + ")",
+    add({"--max-branch-depth", "N",
+         "deepest nesting of [ ] (default " + std::to_string(Limits{}.max_branch_depth) + ")",
          u32(limits.max_branch_depth, "--max-branch-depth")});
 }
 
 std::string ArgumentParser::help() const {
     std::ostringstream out;
-    out << "usage: ramus " << command_ << ' ' << synopsis_ << "\n\n" << description_ << "\n\noptions:\n";
+    out << "usage: ramus " << command_ << ' ' << synopsis_ << "\n\n"
+        << description_ << "\n\noptions:\n";
     for (const auto& o : options_) {
         std::string head = "  " + o.name + (o.value.empty() ? "" : " " + o.value);
         out << head;
-        if (head.size() < 28) out << std::string(28 - head.size(), ' ');
-        else out << "\n" << std::string(28, ' ');
+        if (head.size() < 28)
+            out << std::string(28 - head.size(), ' ');
+        else
+            out << "\n" << std::string(28, ' ');
         out << o.help << '\n';
     }
     out << "  -h, --help                show this help\n";
@@ -70,7 +76,8 @@ std::optional<std::vector<std::string>> ArgumentParser::parse(int argc, char** a
             return std::nullopt;
         }
         if (arg == "--") {
-            for (++i; i < argc; ++i) positional.emplace_back(argv[i]);
+            for (++i; i < argc; ++i)
+                positional.emplace_back(argv[i]);
             break;
         }
         if (arg.size() > 1 && arg[0] == '-') {
@@ -132,6 +139,45 @@ std::string read_file(const std::string& path) {
     return content.str();
 }
 
+Grammar parse_grammar(const std::string& path, const Limits& limits) {
+    std::string text;
+    if (path == "-") {
+        std::string line;
+        while (std::getline(std::cin, line))
+            text += line + '\n';
+    } else {
+        text = read_file(path);
+    }
+    std::vector<Diagnostic> warnings;
+    Grammar grammar = Grammar::parse(text, path == "-" ? "<stdin>" : path, &warnings, limits);
+    for (const auto& w : warnings)
+        std::cerr << w.format() << '\n';
+    return grammar;
+}
+
+void add_derive_options(ArgumentParser& parser, DeriveOptions& options) {
+    parser.add({"--steps", "N", "derivation steps (overrides `derivation length:`)",
+                [&](std::string_view v) {
+                    const auto n = parse_unsigned("--steps", v);
+                    if (n > UINT32_MAX) throw UsageError("--steps: value too large");
+                    options.steps = static_cast<std::uint32_t>(n);
+                }});
+    parser.add({"--seed", "S", "seed of the random stream (overrides `seed:`)",
+                [&](std::string_view v) { options.seed = parse_unsigned("--seed", v); }});
+}
+
+void write_text(const std::string& text, const std::string& output) {
+    if (output.empty()) {
+        std::cout << text << '\n';
+        std::cout.flush();
+        if (!std::cout) throw Error("cannot write to standard output");
+        return;
+    }
+    std::ofstream out(output, std::ios::binary);
+    out << text << '\n';
+    if (!out) throw Error(output + ": cannot write file");
+}
+
 namespace {
 std::atomic<bool> interrupted{false};
 extern "C" void on_interrupt(int) {
@@ -143,15 +189,20 @@ extern "C" void on_interrupt(int) {
 }
 } // namespace
 
-const std::atomic<bool>& interrupt_flag() { return interrupted; }
+const std::atomic<bool>& interrupt_flag() {
+    return interrupted;
+}
 
-void install_interrupt_handler() { std::signal(SIGINT, on_interrupt); }
+void install_interrupt_handler() {
+    std::signal(SIGINT, on_interrupt);
+}
 
 int run_guarded(const std::function<int()>& body) {
     try {
         return body();
     } catch (const GrammarError& e) {
-        for (const auto& d : e.diagnostics()) std::cerr << d.format() << '\n';
+        for (const auto& d : e.diagnostics())
+            std::cerr << d.format() << '\n';
         if (e.diagnostics().empty()) std::cerr << "error: " << e.what() << '\n';
         return exit_grammar;
     } catch (const LimitError& e) {

@@ -4,6 +4,7 @@
 
 #include "ramus/error.hpp"
 #include "ramus/limits.hpp"
+#include "ramus/lsystem.hpp"
 
 #include <atomic>
 #include <cstdint>
@@ -29,8 +30,8 @@ struct UsageError : Error {
 };
 
 struct Option {
-    std::string name;     // "--steps"
-    std::string value;    // "N" (empty for a flag)
+    std::string name;  // "--steps"
+    std::string value; // "N" (empty for a flag)
     std::string help;
     std::function<void(std::string_view)> apply; // receives the value ("" for a flag)
 };
@@ -55,6 +56,15 @@ double parse_double(std::string_view option, std::string_view text);
 
 // Reads a whole file; throws UsageError-like ramus::Error naming the file on failure.
 std::string read_file(const std::string& path);
+
+// Reads and parses the grammar at `path` ("-" for standard input), printing its warnings.
+Grammar parse_grammar(const std::string& path, const Limits& limits);
+
+// Adds --steps and --seed writing into `options`.
+void add_derive_options(ArgumentParser& parser, DeriveOptions& options);
+
+// Writes `text` and a newline to `output`, or to standard output when `output` is empty.
+void write_text(const std::string& text, const std::string& output);
 
 // SIGINT sets this flag; long work polls it through ramus::Control.
 const std::atomic<bool>& interrupt_flag();

@@ -20,17 +20,11 @@ int run_derive(int argc, char** argv) {
     DeriveOptions options;
     bool drawn = false, stats = false;
     std::string output;
-    ArgumentParser parser("derive", "FILE.l [OPTIONS]",
-                          "Rewrites the L-system in FILE.l (or - for standard input) and prints the\n"
-                          "derived word: modules without spaces, parameters in parentheses.");
-    parser.add({"--steps", "N", "derivation steps (overrides `derivation length:`)",
-                [&](std::string_view v) {
-                    const auto n = parse_unsigned("--steps", v);
-                    if (n > UINT32_MAX) throw UsageError("--steps: value too large");
-                    options.steps = static_cast<std::uint32_t>(n);
-                }});
-    parser.add({"--seed", "S", "seed of the random stream (overrides `seed:`)",
-                [&](std::string_view v) { options.seed = parse_unsigned("--seed", v); }});
+    ArgumentParser parser(
+        "derive", "FILE.l [OPTIONS]",
+        "Rewrites the L-system in FILE.l (or - for standard input) and prints the\n"
+        "derived word: modules without spaces, parameters in parentheses.");
+    add_derive_options(parser, options);
     parser.add({"--drawn", "", "print the string the turtle draws (after homomorphism)",
                 [&](std::string_view) { drawn = true; }});
     parser.add({"--stats", "", "print statistics as JSON on standard error",
@@ -44,21 +38,9 @@ int run_derive(int argc, char** argv) {
         if (!positional) return int(exit_ok);
         if (positional->size() != 1)
             throw UsageError("derive takes exactly one grammar file (see ramus derive --help)");
-        const std::string& path = positional->front();
-        std::string text;
-        if (path == "-") {
-            std::string line;
-            while (std::getline(std::cin, line)) text += line + '\n';
-        } else {
-            text = read_file(path);
-        }
         options.control.cancel = &interrupt_flag();
-
         const auto parse_start = std::chrono::steady_clock::now();
-        std::vector<Diagnostic> warnings;
-        const Grammar grammar = Grammar::parse(text, path == "-" ? "<stdin>" : path, &warnings,
-                                               options.limits);
-        for (const auto& w : warnings) std::cerr << w.format() << '\n';
+        const Grammar grammar = parse_grammar(positional->front(), options.limits);
         const double parse_ms = milliseconds_since(parse_start);
 
         const auto derive_start = std::chrono::steady_clock::now();
@@ -66,16 +48,7 @@ int run_derive(int argc, char** argv) {
         const Word word = drawn ? drawn_word(grammar, derivation.word, options) : derivation.word;
         const double derive_ms = milliseconds_since(derive_start);
 
-        const std::string printed = format_word(word, grammar.symbols());
-        if (output.empty()) {
-            std::cout << printed << '\n';
-            std::cout.flush();
-            if (!std::cout) throw Error("cannot write to standard output");
-        } else {
-            std::ofstream out(output, std::ios::binary);
-            out << printed << '\n';
-            if (!out) throw Error(output + ": cannot write file");
-        }
+        write_text(format_word(word, grammar.symbols()), output);
         if (stats) {
             char json[512];
             std::snprintf(json, sizeof json,

@@ -5,54 +5,9 @@
 #include "ramus/pipeline.hpp"
 #include "ramus/turtle.hpp"
 
-#include <fstream>
 #include <iostream>
 
 namespace ramus::cli {
-
-namespace {
-
-std::string read_grammar(const std::string& path) {
-    if (path != "-") return read_file(path);
-    std::string text, line;
-    while (std::getline(std::cin, line))
-        text += line + '\n';
-    return text;
-}
-
-Grammar parse_grammar(const std::string& path, const Limits& limits) {
-    std::vector<Diagnostic> warnings;
-    Grammar grammar =
-        Grammar::parse(read_grammar(path), path == "-" ? "<stdin>" : path, &warnings, limits);
-    for (const auto& w : warnings)
-        std::cerr << w.format() << '\n';
-    return grammar;
-}
-
-void add_derive_options(ArgumentParser& parser, DeriveOptions& options) {
-    parser.add({"--steps", "N", "derivation steps (overrides `derivation length:`)",
-                [&](std::string_view v) {
-                    const auto n = parse_unsigned("--steps", v);
-                    if (n > UINT32_MAX) throw UsageError("--steps: value too large");
-                    options.steps = static_cast<std::uint32_t>(n);
-                }});
-    parser.add({"--seed", "S", "seed of the random stream (overrides `seed:`)",
-                [&](std::string_view v) { options.seed = parse_unsigned("--seed", v); }});
-}
-
-void write_text(const std::string& text, const std::string& output) {
-    if (output.empty()) {
-        std::cout << text << '\n';
-        std::cout.flush();
-        if (!std::cout) throw Error("cannot write to standard output");
-        return;
-    }
-    std::ofstream out(output, std::ios::binary);
-    out << text << '\n';
-    if (!out) throw Error(output + ": cannot write file");
-}
-
-} // namespace
 
 int run_skeleton(int argc, char** argv) {
     DeriveOptions options;

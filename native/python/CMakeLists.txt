@@ -29,14 +29,6 @@ target_link_options(ramus_python PRIVATE -static-libstdc++ -static-libgcc
                     -Wl,--exclude-libs,ALL -Wl,--no-undefined-version)
 target_link_libraries(ramus_python PRIVATE ramus_core ramus_warnings)
 
-# Development only: build against a stand-in pipeline (a folder with include/ and *.cpp).
-set(RAMUS_PIPELINE_STUB_DIR "" CACHE PATH "Development stand-in for ramus::grow (leave empty)")
-if(RAMUS_PIPELINE_STUB_DIR)
-  file(GLOB stub_sources ${RAMUS_PIPELINE_STUB_DIR}/*.cpp)
-  target_sources(ramus_python PRIVATE ${stub_sources})
-  target_include_directories(ramus_python BEFORE PRIVATE ${RAMUS_PIPELINE_STUB_DIR}/include)
-endif()
-
 # The add-on: addon/ramus plus the module, staged in build/addon/ramus and zipped into
 # build/ramus-addon.zip (what a user installs with Preferences > Add-ons > Install).
 set(addon_source ${PROJECT_SOURCE_DIR}/addon/ramus)

@@ -12,12 +12,7 @@
 #include "ramus/limits.hpp"
 #include "ramus/lsystem.hpp"
 #include "ramus/turtle.hpp"
-#if __has_include("ramus/pipeline.hpp")
 #include "ramus/pipeline.hpp"
-#define RAMUS_HAVE_PIPELINE 1
-#else
-#define RAMUS_HAVE_PIPELINE 0 // the mesh stage has not landed: grow() raises NotImplementedError
-#endif
 
 #include <algorithm>
 #include <atomic>
@@ -545,7 +540,6 @@ PyObject* make_array(ModuleState* st, const char* typecode, const std::vector<T>
 // ---------------------------------------------------------------------------------------------
 // grow()
 
-#if RAMUS_HAVE_PIPELINE
 struct GrowResult {
     std::vector<float> positions, radius, distance;
     std::vector<std::int32_t> triangles, branch_order;
@@ -747,13 +741,6 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
     return result_dict(st, result);
 }
 
-#else
-PyObject* grow(PyObject*, PyObject*, PyObject*) {
-    PyErr_SetString(PyExc_NotImplementedError,
-                    "ramus: this build has no mesh stage yet (ramus/pipeline.hpp is missing)");
-    return nullptr;
-}
-#endif
 
 // ---------------------------------------------------------------------------------------------
 // skeleton(): the turtle's node tree (what the mesher meshes), for other mesher tools such as
@@ -908,11 +895,7 @@ PyObject* check(PyObject* module, PyObject* args, PyObject* kwargs) {
 
 PyObject* default_limits() {
     const ramus::Limits limits;
-#if RAMUS_HAVE_PIPELINE
     const std::uint64_t max_nodes = ramus::GrowOptions{}.max_nodes;
-#else
-    const std::uint64_t max_nodes = 0;
-#endif
     return Py_BuildValue("{sKsKsIsIsIsK}", "max_modules",
                          static_cast<unsigned long long>(limits.max_modules), "max_parameters",
                          static_cast<unsigned long long>(limits.max_parameters), "max_steps",

@@ -38,24 +38,6 @@ endlsystem
 EXPLODING = "axiom: F\nF --> FF\nendlsystem\n"
 
 
-def _have_grow():
-    try:
-        _ramus.grow("axiom: F\nendlsystem\n", steps=0)
-    except NotImplementedError:
-        return False
-    return True
-
-
-HAVE_GROW = _have_grow()
-
-
-def grow_or_skip(test, *args, **kwargs):
-    try:
-        return _ramus.grow(*args, **kwargs)
-    except NotImplementedError as e:  # the mesh stage is not in this build yet
-        test.skipTest(str(e))
-
-
 def rss_bytes():
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
@@ -73,7 +55,7 @@ class ModuleTest(unittest.TestCase):
         self.assertTrue(_ramus.__file__.endswith(".abi3.so"), _ramus.__file__)
 
     def test_buffers_types_and_lengths(self):
-        tree = grow_or_skip(self, PLANT, steps=4, resolution=6)
+        tree = _ramus.grow(PLANT, steps=4, resolution=6)
         positions, triangles = tree["positions"], tree["triangles"]
         self.assertIsInstance(positions, array.array)
         self.assertEqual((positions.typecode, positions.itemsize), ("f", 4))
@@ -97,7 +79,7 @@ class ModuleTest(unittest.TestCase):
         self.assertEqual(set(triangles), set(range(n)))
 
     def test_stats_and_bookkeeping(self):
-        tree = grow_or_skip(self, PLANT, steps=3)
+        tree = _ramus.grow(PLANT, steps=3)
         self.assertEqual(tree["steps"], 3)
         self.assertEqual(tree["modules"], len(_ramus.derive(PLANT, steps=3)))  # no parameters
         stats = tree["stats"]
@@ -107,7 +89,7 @@ class ModuleTest(unittest.TestCase):
         self.assertIsInstance(tree["warnings"], list)
 
     def test_instances(self):
-        tree = grow_or_skip(self, "axiom: F[+F~(2)]F~(3)\nendlsystem\n", steps=0)
+        tree = _ramus.grow("axiom: F[+F~(2)]F~(3)\nendlsystem\n", steps=0)
         inst = tree["instances"]
         self.assertEqual(inst["count"], 2)
         self.assertEqual(inst["kind"].typecode, "I")
@@ -120,7 +102,7 @@ class ModuleTest(unittest.TestCase):
         self.assertAlmostEqual(inst["position"][3 * k + 2], 2.0, places=5)
 
     def test_deterministic(self):
-        a = grow_or_skip(self, STOCHASTIC, steps=3, seed=11)
+        a = _ramus.grow(STOCHASTIC, steps=3, seed=11)
         b = _ramus.grow(STOCHASTIC, steps=3, seed=11)
         c = _ramus.grow(STOCHASTIC, steps=3, seed=12)
         self.assertEqual(a["positions"].tobytes(), b["positions"].tobytes())
@@ -133,7 +115,7 @@ class ModuleTest(unittest.TestCase):
     def test_edges(self):
         # edges=True numbers the edges of the closed mesh: each corner's edge joins its two
         # vertices, every edge is used by exactly two corners, the numbering is deterministic.
-        a = grow_or_skip(self, PLANT, steps=2, edges=True)
+        a = _ramus.grow(PLANT, steps=2, edges=True)
         self.assertNotIn("edges", _ramus.grow(PLANT, steps=2))
         tris, edges, corner_edges = a["triangles"], a["edges"], a["corner_edges"]
         self.assertEqual((edges.typecode, corner_edges.typecode), ("i", "i"))
@@ -178,7 +160,7 @@ class ModuleTest(unittest.TestCase):
 
     def test_grammar_error_has_line_and_column(self):
         text = "axiom: F\n\nF --> F(1,\nendlsystem\n"
-        for call in (_ramus.check, _ramus.derive) + ((_ramus.grow,) if HAVE_GROW else ()):
+        for call in (_ramus.check, _ramus.derive, _ramus.grow):
             with self.subTest(call=call.__name__):
                 with self.assertRaises(_ramus.GrammarError) as cm:
                     call(text, filename="tree.l")
@@ -209,7 +191,7 @@ class ModuleTest(unittest.TestCase):
         self.assertEqual(e.option, "max_modules")  # the keyword that raises it
         self.assertIn("limit", str(e))
         with self.assertRaises(_ramus.LimitError):
-            grow_or_skip(self, EXPLODING, steps=40, max_modules=10_000)
+            _ramus.grow(EXPLODING, steps=40, max_modules=10_000)
 
     def test_bad_arguments(self):
         bad = [
@@ -226,10 +208,6 @@ class ModuleTest(unittest.TestCase):
             _ramus.derive(42)
         with self.assertRaises(TypeError):
             _ramus.derive(PLANT, 3)  # options are keyword-only
-        try:
-            _ramus.grow(PLANT, steps=0)
-        except NotImplementedError:
-            return
         for kwargs, exc in [(dict(resolution=2), ValueError), (dict(width_scale=0), ValueError),
                             (dict(width_scale=float("nan")), ValueError),
                             (dict(interval=-1.0), ValueError), (dict(interval="a"), TypeError)]:
@@ -282,10 +260,7 @@ class ModuleTest(unittest.TestCase):
     def test_no_leaks(self):
         def round_():
             for _ in range(20):
-                try:
-                    _ramus.grow(PLANT, steps=2, resolution=5)
-                except NotImplementedError:
-                    _ramus.derive(PLANT, steps=2)
+                _ramus.grow(PLANT, steps=2, resolution=5)
                 with self.assertRaises(_ramus.GrammarError):
                     _ramus.check("axiom: F(\n")
                 with self.assertRaises(_ramus.LimitError):

@@ -64,6 +64,7 @@ struct MeshStats {
     std::uint64_t knots_hull = 0;        // knots built as clearance rings + convex hull
     std::uint64_t knots_direct = 0;      // knots no construction could take: direct stitch
     std::uint64_t absorbed_nodes = 0;    // short knot-child segments skipped (no ring)
+    std::uint64_t wrapped_tips = 0;      // short tip children wrapped into their knot's hull
     std::uint64_t knots_narrowed = 0;    // knots whose rings were narrowed to fit short segments
     std::uint64_t sweep_fallbacks = 0;   // sweeps that failed their checks and became hulls
     std::uint64_t inserted_contours = 0; // contours the sweeps inserted

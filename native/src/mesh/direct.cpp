@@ -75,6 +75,10 @@ struct BuiltPatch {
     knot::KnotPatch patch;
     std::size_t knot = 0;            // into knots
     std::int32_t first_interior = 0; // mesh index of patch.interior[0]
+    // Wrapped tips: the free points handed to the patch (each tip's end disc and cap apex) and
+    // the skeleton node each one belongs to (for the vertex attributes).
+    std::vector<dvec3> free_points;
+    std::vector<NodeId> free_point_node;
 };
 
 // Ring vertex j of a refined ring, by the patch module's formula (bit-identical to the patch's
@@ -538,6 +542,9 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     //     node becomes the knot's child ("skip ahead", JUNCTIONS.md §3.6). Narrowing the knot
     //     instead would leave the full tubes beyond overlapping each other. The need is the hull's
     //     clearance offset for the knot's directions (the sweep needs about as much).
+    // Refinement: tip children wrapped into their knot's hull (step 2a), by knot, and the mark.
+    std::vector<std::vector<NodeId>> wrapped_tips_of(options.refine ? node_count : 0);
+    std::vector<char> is_wrapped_tip(options.refine ? node_count : 0, 0);
     if (options.refine) {
         constexpr double absorb_max_turn_cos = 0.866; // the branch may turn by at most 30 degrees
         constexpr double collinear_cos = 1.0 - 1e-12; // siblings in one direction
@@ -605,7 +612,36 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
                     ++stats.absorbed_nodes;
                     changed = true;
                 }
-                if (!changed) break;
+                if (changed) continue;
+                // Children that all end in tips before the knot can separate them (a bush of fat
+                // twigs): no ring placement keeps their full tubes apart, and narrowing the knot
+                // leaves the tubes overlapping beyond it. They are wrapped into the knot instead:
+                // the hull of the parent's ring and the tips' end discs is the whole junction.
+                // Only where the parent's ring can stay behind every tip (its budget is at least
+                // 0.45 of its segment), so that the hull keeps it as a facet.
+                if (kept_parent[b] == no_node) break;
+                bool all_short_tips = true;
+                double behind = 0.0; // how far the tips reach back along the parent
+                for (std::size_t k = 0; k < kids.size() && all_short_tips; ++k) {
+                    const auto c = static_cast<std::size_t>(kids[k]);
+                    const double length = glm::distance(skeleton.position[c], skeleton.position[b]);
+                    all_short_tips = kids_of[c].empty() && 0.8 * length < need[k + 1];
+                    behind = std::max(behind, glm::dot(skeleton.position[c] - skeleton.position[b],
+                                                       branches[0].axis) +
+                                                  (1.0 + tip_cap_height) * radius[c]);
+                }
+                const double parent_length =
+                    glm::distance(skeleton.position[b],
+                                  skeleton.position[static_cast<std::size_t>(kept_parent[b])]);
+                if (!all_short_tips || !(behind + 0.1 * radius[b] < 0.45 * parent_length)) break;
+                for (NodeId c : kids) {
+                    representative[static_cast<std::size_t>(c)] = static_cast<NodeId>(b);
+                    is_wrapped_tip[static_cast<std::size_t>(c)] = 1;
+                    wrapped_tips_of[b].push_back(c);
+                    ++stats.wrapped_tips;
+                }
+                kids.clear();
+                break;
             }
         }
     }
@@ -617,7 +653,7 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     {
         std::vector<std::int32_t> fill(child_total.begin(), child_total.end() - 1);
         for (std::size_t i = 0; i < node_count; ++i)
-            if (kept_parent[i] != no_node)
+            if (representative[i] == static_cast<NodeId>(i) && kept_parent[i] != no_node)
                 children[static_cast<std::size_t>(
                     fill[static_cast<std::size_t>(kept_parent[i])]++)] = static_cast<NodeId>(i);
     }
@@ -705,7 +741,7 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
         const Ring from = rings[static_cast<std::size_t>(parent_ring)]; // a copy: rings grows
         const bool continues_branch = child_count(static_cast<std::size_t>(parent)) == 1;
         const dvec3 raw = glm::normalize(ring.center - from.center);
-        ring.is_tip = child_count(i) == 0;
+        ring.is_tip = child_count(i) == 0 && (!options.refine || wrapped_tips_of[i].empty());
         std::int32_t lower = parent_ring;
         Ring below = from;
         if (continues_branch && !from.is_root && glm::dot(from.axis, raw) < fold_cos) {
@@ -773,7 +809,8 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     std::vector<Knot> knots;
     std::vector<std::int32_t> knot_children;
     for (std::size_t i = 0; i < node_count; ++i) {
-        if (ring_of[i] < 0 || child_count(i) < 2) continue;
+        const std::size_t wrapped = options.refine ? wrapped_tips_of[i].size() : 0;
+        if (ring_of[i] < 0 || static_cast<std::size_t>(child_count(i)) + wrapped < 2) continue;
         Knot knot{ring_of[i], static_cast<std::int32_t>(knot_children.size()),
                   static_cast<std::int32_t>(child_count(i))};
         for (std::int32_t c = child_total[i]; c < child_total[i + 1]; ++c) {
@@ -847,9 +884,36 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
                                           child_count(static_cast<std::size_t>(end.node)) >= 2);
                 built.branches.push_back(child);
             }
+            const auto knot_node = static_cast<std::size_t>(parent.node);
+            for (const NodeId tip : wrapped_tips_of[knot_node]) {
+                // The tip's end ring (as the tube would have had it) and its cap's apex.
+                const auto t = static_cast<std::size_t>(tip);
+                const dvec3 end = skeleton.position[t];
+                const dvec3 axis = safe_normalize(end - built.centre, parent.axis);
+                const dvec3 e1 = any_perpendicular(axis);
+                const dvec3 e2 = glm::cross(axis, e1);
+                const int n = ring_count_for(
+                    radius[t], piece_max_radius[static_cast<std::size_t>(piece[knot_node])],
+                    options.resolution);
+                for (int j = 0; j < n; ++j) {
+                    built.free_points.push_back(
+                        knot::ring_vertex(end, axis, e1, e2, radius[t], 0.0, j, n));
+                    built.free_point_node.push_back(tip);
+                }
+                built.free_points.push_back(end + tip_cap_height * radius[t] * axis);
+                built.free_point_node.push_back(tip);
+            }
             try {
-                built.patch = knot::build_knot(built.centre, built.branches, knot_options);
+                built.patch =
+                    knot::build_knot(built.centre, built.branches, knot_options, built.free_points);
             } catch (const std::exception&) {
+                if (knot.child_count == 0) {
+                    // Wrapped tips whose hull does not fit: the knot's ring is capped as a tip
+                    // (the twigs are lost, the surface stays closed).
+                    ++stats.knots_direct;
+                    rings[static_cast<std::size_t>(knot.parent_ring)].is_tip = true;
+                    continue;
+                }
                 // No construction fits (e.g. two children leaving in exactly one direction):
                 // this knot keeps the direct stitch, its children's rings halfway up their
                 // budgets.
@@ -1098,9 +1162,13 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
             set_attributes(static_cast<std::size_t>(ring.first_vertex + j), ring.node);
     const std::size_t surface_vertices = ring_vertices; // rings + patch interiors, not apexes
     for (const BuiltPatch& built : patches)
-        for (std::size_t v = 0; v < built.patch.interior.size(); ++v)
-            set_attributes(static_cast<std::size_t>(built.first_interior) + v,
-                           rings[static_cast<std::size_t>(knots[built.knot].parent_ring)].node);
+        for (std::size_t v = 0; v < built.patch.interior.size(); ++v) {
+            NodeId node = rings[static_cast<std::size_t>(knots[built.knot].parent_ring)].node;
+            if (v < built.patch.interior_point.size() && built.patch.interior_point[v] >= 0)
+                node =
+                    built.free_point_node[static_cast<std::size_t>(built.patch.interior_point[v])];
+            set_attributes(static_cast<std::size_t>(built.first_interior) + v, node);
+        }
     for (std::size_t a = 0; a < apex_node.size(); ++a)
         set_attributes(ring_vertices + a, apex_node[a]);
 
@@ -1129,6 +1197,11 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
                     consider(static_cast<std::size_t>(children[static_cast<std::size_t>(c)]));
             };
             consider_children(n);
+            if (options.refine) {
+                for (const NodeId tip : wrapped_tips_of[n]) // the knot's hull spans them
+                    consider(static_cast<std::size_t>(tip));
+                if (is_wrapped_tip[n]) consider(n);
+            }
             if (kept_parent[n] != no_node) {
                 const auto up = static_cast<std::size_t>(kept_parent[n]);
                 consider_children(up); // n itself and its siblings

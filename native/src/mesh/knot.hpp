@@ -78,6 +78,9 @@ struct KnotPatch {
     // knot is narrowed by this factor (the constructions scale with the radii), a warning case.
     double radius_scale = 1.0;
     std::vector<dvec3> interior;
+    // For each interior vertex that is one of build_knot's free points, that point's index (-1 for
+    // vertices the construction made up); empty when there are no free points.
+    std::vector<std::int32_t> interior_point;
     std::vector<std::array<VertexRef, 3>> triangles; // outward (counter-clockwise from outside)
     int inserted_contours = 0;      // contours the sweep inserted (merged levels + the split level)
     double separation_height = 0.0; // sweep: where the children's slices come apart
@@ -86,9 +89,13 @@ struct KnotPatch {
 };
 
 // The patch of the knot at `centre` joining `branches` (parent first, at least one child).
-// Always returns a valid patch; throws std::invalid_argument on malformed input.
+// `free_points` are extra points the patch must wrap (a hull knot then; the tube mesher passes
+// the ends of short tip children it takes into the knot): they join the hull as interior vertices
+// where they are on it, and every ring is placed beyond all of them. With free points the parent
+// alone is enough. Always returns a valid patch; throws std::invalid_argument on malformed input
+// and std::runtime_error when no construction fits.
 KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
-                     const KnotOptions& options = {});
+                     const KnotOptions& options = {}, std::span<const dvec3> free_points = {});
 
 // --- Building blocks (exposed for the tests and the tube mesher) --------------------------------
 
@@ -107,10 +114,16 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
 bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                       const KnotOptions& options, double radius_scale, KnotPatch& out);
 bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
-                     const KnotOptions& options, double radius_scale, KnotPatch& out);
+                     const KnotOptions& options, double radius_scale, KnotPatch& out,
+                     std::span<const dvec3> free_points = {});
 
-// Clearance offsets of the hull construction (JUNCTIONS.md §4) for radius scale 1.
+// Clearance offsets of the hull construction (JUNCTIONS.md §4) for radius scale 1. With free
+// points, every ring also lies beyond all of them (their distance along its axis from `centre`
+// plus a margin), and the radii are multiplied by `radius_scale` (without free points the
+// offsets simply scale with it).
 std::vector<double> clearance_offsets(std::span<const KnotBranch> branches);
+std::vector<double> clearance_offsets(std::span<const KnotBranch> branches, double radius_scale,
+                                      const dvec3& centre, std::span<const dvec3> free_points);
 
 // Exact orientation of (b - a, c - a, d - a) on coordinates snapped to a grid of `step`
 // relative to `origin`: > 0 when d lies on the side (b - a) x (c - a) points to.

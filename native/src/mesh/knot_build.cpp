@@ -37,9 +37,12 @@ dvec3 patch_vertex(const dvec3& centre, std::span<const KnotBranch> branches,
 
 namespace {
 
-void validate(std::span<const KnotBranch> branches) {
-    if (branches.size() < 2)
+void validate(std::span<const KnotBranch> branches, std::span<const dvec3> free_points) {
+    if (branches.empty() || (branches.size() < 2 && free_points.empty()))
         throw std::invalid_argument("build_knot: a knot needs a parent and a child");
+    for (const dvec3& p : free_points)
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+            throw std::invalid_argument("build_knot: free points must be finite");
     for (const KnotBranch& b : branches) {
         if (!(b.radius > 0.0) || !std::isfinite(b.radius))
             throw std::invalid_argument("build_knot: radius must be positive and finite");
@@ -68,9 +71,20 @@ double hull_fit_scale(std::span<const KnotBranch> branches) {
 } // namespace
 
 KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
-                     const KnotOptions& options) {
-    validate(branches);
+                     const KnotOptions& options, std::span<const dvec3> free_points) {
+    validate(branches, free_points);
     KnotPatch patch;
+    if (!free_points.empty()) {
+        // Wrapped tips: the hull, narrowed step by step until it fits. The free points do not
+        // move, so the construction is no longer valid by construction alone (the tubes beyond
+        // the rings must clear the wrapped points): the local check decides.
+        double scale = 1.0;
+        for (int attempt = 0; attempt < 12; ++attempt, scale *= 0.8)
+            if (build_hull_knot(centre, branches, options, scale, patch, free_points) &&
+                (!options.self_check || !patch_self_intersects(centre, branches, patch)))
+                return patch;
+        throw std::runtime_error("build_knot: the wrapped points do not fit");
+    }
     if (options.allow_sweep) {
         if (build_sweep_knot(centre, branches, options, 1.0, patch) &&
             (!options.self_check || !patch_self_intersects(centre, branches, patch)))

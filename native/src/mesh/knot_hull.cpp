@@ -152,12 +152,19 @@ std::vector<std::array<std::int32_t, 3>> convex_hull(std::span<const dvec3> poin
 }
 
 std::vector<double> clearance_offsets(std::span<const KnotBranch> branches) {
+    return clearance_offsets(branches, 1.0, dvec3(0.0), {});
+}
+
+std::vector<double> clearance_offsets(std::span<const KnotBranch> branches, double radius_scale,
+                                      const dvec3& centre, std::span<const dvec3> free_points) {
     // Relative safety margins: the inequalities of §4 are strict, and the output is float32.
     constexpr double margin = 0.02;
     const std::size_t m = branches.size();
-    std::vector<double> t(m);
+    std::vector<double> radius(m), t(m);
+    for (std::size_t a = 0; a < m; ++a)
+        radius[a] = branches[a].radius * radius_scale;
     for (std::size_t a = 0; a < m; ++a) {
-        t[a] = 0.5 * branches[a].radius;
+        t[a] = 0.5 * radius[a];
         for (std::size_t b = 0; b < m; ++b) {
             if (a == b) continue;
             const double c = std::clamp(glm::dot(branches[a].axis, branches[b].axis), -1.0, 1.0);
@@ -165,8 +172,12 @@ std::vector<double> clearance_offsets(std::span<const KnotBranch> branches) {
             // Beyond t_a the tube of a stays on its side of the bisector plane of a and b.
             if (gamma < 1e-9)
                 return std::vector<double>(m, std::numeric_limits<double>::infinity());
-            t[a] = std::max(t[a], branches[a].radius / std::tan(0.5 * gamma) * (1.0 + margin));
+            t[a] = std::max(t[a], radius[a] / std::tan(0.5 * gamma) * (1.0 + margin));
         }
+        // Every free point strictly behind ring a's plane, so that the ring stays a hull facet
+        // and its tube leaves the hull. Fixed points: this part does not scale with the radii.
+        for (const dvec3& p : free_points)
+            t[a] = std::max(t[a], glm::dot(p - centre, branches[a].axis) + margin * radius[a]);
     }
     // Every other ring strictly behind ring a's plane: t_a > max(cos g, 0) t_b + r_b sin g. The
     // right-hand sides only grow with t, so Gauss-Seidel sweeps from below converge monotonically
@@ -185,8 +196,7 @@ std::vector<double> clearance_offsets(std::span<const KnotBranch> branches) {
                 const double c =
                     std::clamp(glm::dot(branches[a].axis, branches[b].axis), -1.0, 1.0);
                 const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
-                const double need =
-                    std::max(c, 0.0) * t[b] + branches[b].radius * s + margin * branches[a].radius;
+                const double need = std::max(c, 0.0) * t[b] + radius[b] * s + margin * radius[a];
                 if (t[a] < need) {
                     t[a] = need * (1.0 + 1e-9) + 1e-300;
                     changed = true;
@@ -210,13 +220,19 @@ std::vector<double> clearance_offsets(std::span<const KnotBranch> branches) {
 }
 
 bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
-                     const KnotOptions& /*options*/, double radius_scale, KnotPatch& out) {
+                     const KnotOptions& /*options*/, double radius_scale, KnotPatch& out,
+                     std::span<const dvec3> free_points) {
     const std::size_t m = branches.size();
-    std::vector<double> t = clearance_offsets(branches);
-    for (std::size_t b = 0; b < m; ++b) {
-        t[b] *= radius_scale;
-        if (!(t[b] <= branches[b].max_offset)) return false;
+    std::vector<double> t;
+    if (free_points.empty()) {
+        t = clearance_offsets(branches);
+        for (double& offset : t)
+            offset *= radius_scale;
+    } else {
+        t = clearance_offsets(branches, radius_scale, centre, free_points);
     }
+    for (std::size_t b = 0; b < m; ++b)
+        if (!(t[b] <= branches[b].max_offset)) return false;
     std::vector<dvec3> points;
     std::vector<VertexRef> refs;
     for (std::size_t b = 0; b < m; ++b)
@@ -224,8 +240,30 @@ bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
             points.push_back(ring_vertex(centre, branches[b], t[b], radius_scale, k));
             refs.push_back({static_cast<std::int32_t>(b), k});
         }
+    const std::size_t ring_points = points.size();
+    for (std::size_t i = 0; i < free_points.size(); ++i) {
+        points.push_back(free_points[i]);
+        refs.push_back({VertexRef::interior_ring, static_cast<std::int32_t>(i)});
+    }
     const auto hull = convex_hull(points);
     if (hull.empty()) return false;
+    // Free points on the hull become the patch's interior vertices, numbered in point order;
+    // those inside it are left out (a vertex no face uses would break the manifold).
+    std::vector<std::int32_t> interior_of(free_points.size(), -1);
+    for (const auto& f : hull)
+        for (std::int32_t v : f)
+            if (static_cast<std::size_t>(v) >= ring_points)
+                interior_of[static_cast<std::size_t>(v) - ring_points] = 0;
+    out.interior.clear();
+    out.interior_point.clear();
+    for (std::size_t i = 0; i < free_points.size(); ++i)
+        if (interior_of[i] == 0) {
+            interior_of[i] = static_cast<std::int32_t>(out.interior.size());
+            out.interior.push_back(free_points[i]);
+            out.interior_point.push_back(static_cast<std::int32_t>(i));
+        }
+    for (std::size_t i = ring_points; i < refs.size(); ++i)
+        refs[i].index = interior_of[static_cast<std::size_t>(refs[i].index)];
 
     std::vector<std::array<VertexRef, 3>> triangles;
     std::vector<std::uint64_t> edges;
@@ -236,7 +274,8 @@ bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         const VertexRef c = refs[static_cast<std::size_t>(f[2])];
         for (std::int32_t v : f)
             used[static_cast<std::size_t>(v)] = 1;
-        if (a.ring == b.ring && b.ring == c.ring) continue; // inside a ring facet: the port hole
+        // Inside a ring facet: the port hole.
+        if (a.ring != VertexRef::interior_ring && a.ring == b.ring && b.ring == c.ring) continue;
         triangles.push_back({a, b, c});
         for (int e = 0; e < 3; ++e)
             edges.push_back(
@@ -244,7 +283,9 @@ bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     }
     // Every ring vertex must be a hull vertex and the holes must be exactly the rings, traversed
     // (k+1 -> k); every other edge must be used once in each direction.
-    if (std::find(used.begin(), used.end(), 0) != used.end()) return false;
+    if (std::find(used.begin(), used.begin() + static_cast<std::ptrdiff_t>(ring_points), 0) !=
+        used.begin() + static_cast<std::ptrdiff_t>(ring_points))
+        return false;
     std::sort(edges.begin(), edges.end());
     if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
     std::size_t ring_edges = 0;
@@ -270,7 +311,6 @@ bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     out.kind = KnotKind::hull;
     out.ring_offset = t;
     out.radius_scale = radius_scale;
-    out.interior.clear();
     out.triangles = std::move(triangles);
     out.inserted_contours = 0;
     return true;

@@ -38,18 +38,62 @@ struct Verdict {
     std::string summary;
 };
 
-// A face's branches: the nodes of its vertices, and for a knot node (the patch's interior and
-// parent ring) also the knot's children, whose segments the patch joins.
+// Nodes the mesher treats as one (its cleaning rules, docs/algorithm.md): a child ending where
+// its parent ends (zero length) or where an earlier sibling ends (a duplicated branch). The mesh
+// names such a node by its representative, and the representative's ring or patch carries the
+// merged nodes' children too. twins[n]: every node merged with n, n included.
+std::vector<std::vector<NodeId>> merged_twins(const Skeleton& skeleton) {
+    const std::size_t n = skeleton.size();
+    double size = 0.0;
+    for (const dvec3& p : skeleton.position)
+        size = std::max({size, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    const double tiny = 1e-5 * std::max(size, 1e-30);
+    std::vector<std::size_t> root(n);
+    for (std::size_t i = 0; i < n; ++i)
+        root[i] = i;
+    auto find = [&](std::size_t x) {
+        while (root[x] != x)
+            x = root[x] = root[root[x]];
+        return x;
+    };
+    std::vector<std::vector<NodeId>> children(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const NodeId p = skeleton.parent[i];
+        if (p == no_node) continue;
+        const auto up = static_cast<std::size_t>(p);
+        if (glm::distance(skeleton.position[i], skeleton.position[up]) <= tiny)
+            root[find(i)] = find(up);
+        for (NodeId s : children[up])
+            if (glm::distance(skeleton.position[i],
+                              skeleton.position[static_cast<std::size_t>(s)]) <= tiny)
+                root[find(i)] = find(static_cast<std::size_t>(s));
+        children[up].push_back(static_cast<NodeId>(i));
+    }
+    std::vector<std::vector<NodeId>> members(n), twins(n);
+    for (std::size_t i = 0; i < n; ++i)
+        members[find(i)].push_back(static_cast<NodeId>(i));
+    for (std::size_t i = 0; i < n; ++i)
+        twins[i] = members[find(i)];
+    return twins;
+}
+
+// A face's branches: the nodes of its vertices (with their merged twins), and for a knot node
+// (the patch's interior and parent ring) also the knot's children, whose segments the patch
+// joins.
 std::set<NodeId> face_branches(const Skeleton& skeleton, const Mesh& mesh, std::size_t face,
-                               const std::vector<std::vector<NodeId>>& children) {
+                               const std::vector<std::vector<NodeId>>& children,
+                               const std::vector<std::vector<NodeId>>& twins) {
     std::set<NodeId> out;
     for (int k = 0; k < 3; ++k) {
-        const NodeId n = mesh.node[static_cast<std::size_t>(mesh.triangles[3 * face + k])];
-        out.insert(n);
-        for (NodeId c : children[static_cast<std::size_t>(n)])
-            out.insert(c);
-        if (skeleton.parent[static_cast<std::size_t>(n)] != no_node)
-            out.insert(skeleton.parent[static_cast<std::size_t>(n)]);
+        const NodeId vertex_node =
+            mesh.node[static_cast<std::size_t>(mesh.triangles[3 * face + k])];
+        for (NodeId n : twins[static_cast<std::size_t>(vertex_node)]) {
+            out.insert(n);
+            for (NodeId c : children[static_cast<std::size_t>(n)])
+                out.insert(c);
+            if (skeleton.parent[static_cast<std::size_t>(n)] != no_node)
+                out.insert(skeleton.parent[static_cast<std::size_t>(n)]);
+        }
     }
     return out;
 }
@@ -70,9 +114,10 @@ Verdict judge(const Skeleton& skeleton, const Mesh& mesh) {
         if (skeleton.parent[i] != no_node)
             children[static_cast<std::size_t>(skeleton.parent[i])].push_back(
                 static_cast<NodeId>(i));
+    const std::vector<std::vector<NodeId>> twins = merged_twins(skeleton);
     for (const auto& [f, g] : check.intersecting_faces) {
-        const auto a = face_branches(skeleton, mesh, f, children);
-        const auto b = face_branches(skeleton, mesh, g, children);
+        const auto a = face_branches(skeleton, mesh, f, children, twins);
+        const auto b = face_branches(skeleton, mesh, g, children, twins);
         bool excused = false;
         for (NodeId x : a)
             for (NodeId y : b)
@@ -223,6 +268,18 @@ std::vector<TreeCase> stress_trees() {
         b.step(a, direction(60, 90), 0.9, 0.0);
         add("zero lengths and widths", b.done());
     }
+    // Fat tips shorter than their knot (a bush: radius 0.25 on unit segments): no ring placement
+    // separates them, so they are wrapped into the knot's hull. Two to four tips, 10-60 degrees.
+    for (int tips = 2; tips <= 4; ++tips)
+        for (double spread : {10.0, 25.7, 60.0}) {
+            SkeletonBuilder b;
+            const NodeId root = b.root({0, 0, 0}, 0.25);
+            const NodeId knot = b.step(root, {0, 0, 1}, 1.0, 0.25);
+            for (int i = 0; i < tips; ++i)
+                b.step(knot, direction(i == 0 ? 0.0 : spread, 360.0 * i / tips), 1.0, 0.25);
+            add("short tips " + std::to_string(tips) + " spread " + std::to_string(spread),
+                b.done());
+        }
     // Knots at the root: two and three children straight from the base.
     add("root fork", fork_tree({{direction(25, 0), r}, {direction(25, 180), 0.7 * r}}, true));
     add("root fan",
@@ -332,10 +389,6 @@ struct GrammarCase {
     std::uint32_t steps;
     int resolution;
     double width_scale = 0.0; // 0: the grammar's own
-    // Known limit (docs/algorithm.md, "Refinement in the mesher"): sibling tubes whose segments
-    // are shorter than their knot needs and end in tips overlap along their whole length; the
-    // collision report calls them adjacent. The measured count is asserted, so it cannot grow.
-    long known_sibling_overlaps = 0;
 };
 
 void PrintTo(const GrammarCase& c, std::ostream* os) {
@@ -359,7 +412,7 @@ TEST_P(RefinedGrammarTrees, MeetTheContract) {
     ASSERT_GT(tree.mesh.triangle_count(), 0u);
     const Verdict v = judge(tree.skeleton, tree.mesh);
     EXPECT_TRUE(v.contract) << name << ": " << v.summary;
-    EXPECT_LE(v.unexcused_pairs, c.known_sibling_overlaps) << name << ": " << v.summary;
+    EXPECT_EQ(v.unexcused_pairs, 0) << name << ": " << v.summary;
     std::printf("[ refined tree ] %s steps %u res %d: %llu triangles, knots %llu (sweep %llu hull "
                 "%llu direct %llu narrowed %llu), %llu contours, %ld self-intersecting pairs "
                 "(%ld unexcused), %llu collisions, min angle %.2f deg, %.2f%% under 10 deg, "
@@ -385,7 +438,7 @@ std::vector<GrammarCase> grammar_cases() {
         cases.push_back({data + "abop_2_6a.l", steps, steps % 2 ? 5 : 10, 0.018});
     for (const char* f :
          {"fig_1_24a.l", "fig_1_24b.l", "fig_1_24c.l", "fig_1_24d.l", "fig_1_24e.l", "fig_1_24f.l"})
-        cases.push_back({data + f, 4, 6, 0.1, std::string(f) == "fig_1_24c.l" ? 351 : 0});
+        cases.push_back({data + f, 4, 6, 0.1});
     cases.push_back({data + "stochastic_tree.l", 8, 8, 0.018});
     // The add-on's species at their menu steps (two fewer for the largest, to keep the suite
     // quick) and resolutions.
@@ -394,8 +447,7 @@ std::vector<GrammarCase> grammar_cases() {
         {"abop_2_7", 8},  {"abop_2_8", 5},        {"abop_1_24d", 5},     {"abop_1_24e", 5},
         {"abop_1_25", 5}, {"stochastic_bush", 5}, {"stochastic_tree", 9}};
     for (const auto& [id, steps] : menu)
-        cases.push_back(
-            {species + id + ".l", steps, 8, 0.0, std::string(id) == "stochastic_bush" ? 720 : 0});
+        cases.push_back({species + id + ".l", steps, 8});
     return cases;
 }
 

@@ -65,7 +65,11 @@ struct KnotOptions {
     double sweep_max_angle_deg = 72.0;
     bool allow_sweep = true;
     // Smooth the hull core (subdivision + fairing), accepted only while the local check passes.
+    // Reserved: not implemented (see docs/algorithm.md).
     bool smooth_hull = true;
+    // Flip nearly flat diagonals of the finished patch to raise its minimum angles, kept only
+    // while the local check passes (improve_patch_angles).
+    bool improve_angles = true;
     // Run the local self-intersection check and fall back to the hull when the sweep fails it.
     bool self_check = true;
 };
@@ -85,7 +89,7 @@ struct KnotPatch {
     int inserted_contours = 0;      // contours the sweep inserted (merged levels + the split level)
     double separation_height = 0.0; // sweep: where the children's slices come apart
     bool fell_back = false;         // the sweep was tried and failed its checks
-    bool smoothed = false;          // hull: the smoothing was accepted
+    bool smoothed = false;          // the angle-improving flips were kept
 };
 
 // The patch of the knot at `centre` joining `branches` (parent first, at least one child).
@@ -116,6 +120,12 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
 bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                      const KnotOptions& options, double radius_scale, KnotPatch& out,
                      std::span<const dvec3> free_points = {});
+
+// Edge flips inside the patch (never across a ring edge, no vertex moves) that raise the smaller
+// minimum angle of two nearly coplanar triangles; undone unless the flipped patch passes the local
+// check. Returns whether flips were kept.
+bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
+                          KnotPatch& patch);
 
 // Clearance offsets of the hull construction (JUNCTIONS.md §4) for radius scale 1. With free
 // points, every ring also lies beyond all of them (their distance along its axis from `centre`

@@ -70,8 +70,24 @@ double hull_fit_scale(std::span<const KnotBranch> branches) {
 
 } // namespace
 
+namespace {
+
+KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
+                      const KnotOptions& options, std::span<const dvec3> free_points);
+
+} // namespace
+
 KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                      const KnotOptions& options, std::span<const dvec3> free_points) {
+    KnotPatch patch = build_patch(centre, branches, options, free_points);
+    if (options.improve_angles) patch.smoothed = improve_patch_angles(centre, branches, patch);
+    return patch;
+}
+
+namespace {
+
+KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
+                      const KnotOptions& options, std::span<const dvec3> free_points) {
     validate(branches, free_points);
     KnotPatch patch;
     if (!free_points.empty()) {
@@ -102,5 +118,7 @@ KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     }
     throw std::runtime_error("build_knot: no valid knot construction");
 }
+
+} // namespace
 
 } // namespace ramus::knot

@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <span>
 
 namespace ramus::knot {
 
@@ -21,7 +23,30 @@ struct Triangle {
     std::array<dvec3, 3> p;
     std::array<std::int64_t, 3> id;
     dvec3 lo, hi;
+    dvec3 normal{0.0}; // unit, zero for a degenerate triangle
 };
+
+// Signed distance of x from the plane of t (t.normal non-zero).
+double plane_distance(const Triangle& t, const dvec3& x) {
+    return glm::dot(t.normal, x - t.p[0]);
+}
+
+// Are the given vertices of `other` (by index) all strictly on one side of t's plane, farther than
+// the tolerance? Then `other` meets t's plane at most in its remaining vertices: a cheap proof
+// that two triangles meet nowhere else (the usual plane rejection before the exact-enough
+// tests; most pairs the boxes let through end here).
+bool strictly_one_side(const Triangle& t, const Triangle& other, std::span<const int> vertices,
+                       double tolerance) {
+    if (t.normal == dvec3(0.0)) return false;
+    int above = 0, below = 0;
+    for (int v : vertices) {
+        const double d = plane_distance(t, other.p[static_cast<std::size_t>(v)]);
+        above += d > tolerance ? 1 : 0;
+        below += d < -tolerance ? 1 : 0;
+    }
+    const auto n = static_cast<int>(vertices.size());
+    return above == n || below == n;
+}
 
 bool segment_hits_triangle(const dvec3& p, const dvec3& q, const std::array<dvec3, 3>& t,
                            double tolerance) {
@@ -121,7 +146,24 @@ bool pair_intersects(const Triangle& a, const Triangle& b, double tolerance) {
         for (int j = 0; j < 3; ++j)
             if (a.id[static_cast<std::size_t>(i)] == b.id[static_cast<std::size_t>(j)])
                 match[static_cast<std::size_t>(i)] = j, ++shared;
-    if (shared == 0) return disjoint_pair_intersects(a, b, tolerance);
+    if (shared == 0) {
+        static constexpr int all[] = {0, 1, 2};
+        if (strictly_one_side(a, b, all, tolerance) || strictly_one_side(b, a, all, tolerance))
+            return false;
+        return disjoint_pair_intersects(a, b, tolerance);
+    }
+    if (shared == 1) {
+        // Only the shared vertex may touch the other plane: then it is the whole intersection.
+        std::array<int, 2> free_a{}, free_b{};
+        for (int i = 0, fa = 0; i < 3; ++i)
+            if (match[static_cast<std::size_t>(i)] < 0) free_a[static_cast<std::size_t>(fa++)] = i;
+        for (int j = 0, fb = 0; j < 3; ++j)
+            if (std::find(match.begin(), match.end(), j) == match.end())
+                free_b[static_cast<std::size_t>(fb++)] = j;
+        if (strictly_one_side(a, b, free_b, tolerance) ||
+            strictly_one_side(b, a, free_a, tolerance))
+            return false;
+    }
     if (shared == 3) return true; // duplicate face
     if (shared == 2) {
         // A fold: b's free vertex on a's plane, on the same side of the shared edge as a's.
@@ -171,8 +213,13 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
     std::vector<Triangle> triangles;
     auto add = [&](const dvec3& a, const dvec3& b, const dvec3& c, std::int64_t ia, std::int64_t ib,
                    std::int64_t ic) {
-        triangles.push_back(
-            {{a, b, c}, {ia, ib, ic}, glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))});
+        const dvec3 normal = glm::cross(b - a, c - a);
+        const double length = glm::length(normal);
+        triangles.push_back({{a, b, c},
+                             {ia, ib, ic},
+                             glm::min(a, glm::min(b, c)),
+                             glm::max(a, glm::max(b, c)),
+                             length > 0.0 && std::isfinite(length) ? normal / length : dvec3(0.0)});
     };
     for (const auto& f : patch.triangles)
         add(patch_vertex(centre, branches, patch, f[0]),
@@ -202,15 +249,28 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
     std::vector<std::size_t> order(triangles.size());
     for (std::size_t i = 0; i < order.size(); ++i)
         order[i] = i;
-    std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return triangles[a].lo.x < triangles[b].lo.x; });
-    // Sweep and prune along x, then boxes, then the pair test.
+    // Sweep and prune along the axis over which the boxes spread most (a knot is long along its
+    // parent; sorting across it would leave nearly every pair overlapping on the sweep axis).
+    dvec3 lowest(std::numeric_limits<double>::infinity()), highest(-lowest);
+    for (const Triangle& t : triangles) {
+        lowest = glm::min(lowest, t.lo);
+        highest = glm::max(highest, t.lo);
+    }
+    const dvec3 spread = highest - lowest;
+    const int axis =
+        spread.x >= spread.y && spread.x >= spread.z ? 0 : (spread.y >= spread.z ? 1 : 2);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return triangles[a].lo[axis] != triangles[b].lo[axis]
+                   ? triangles[a].lo[axis] < triangles[b].lo[axis]
+                   : a < b;
+    });
     for (std::size_t i = 0; i < order.size(); ++i) {
         const Triangle& a = triangles[order[i]];
         for (std::size_t j = i + 1; j < order.size(); ++j) {
             const Triangle& b = triangles[order[j]];
-            if (b.lo.x > a.hi.x + tolerance) break;
-            if (b.lo.y > a.hi.y + tolerance || b.hi.y < a.lo.y - tolerance ||
+            if (b.lo[axis] > a.hi[axis] + tolerance) break;
+            if (b.lo.x > a.hi.x + tolerance || b.hi.x < a.lo.x - tolerance ||
+                b.lo.y > a.hi.y + tolerance || b.hi.y < a.lo.y - tolerance ||
                 b.lo.z > a.hi.z + tolerance || b.hi.z < a.lo.z - tolerance)
                 continue;
             if (pair_intersects(a, b, tolerance)) return true;

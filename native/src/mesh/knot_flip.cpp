@@ -24,8 +24,9 @@ namespace {
 // its diagonal moves the surface by a sliver of the pair's size.
 constexpr double flat_cos = 0.93969262078590838; // cos 20 degrees
 
-// Patches whose smallest angle is at least this (5 degrees) are left alone.
-constexpr double worth_flipping_below = 0.087266462599716478;
+// Patches whose smallest angle is at least this (the contract's 1 degree floor) are left alone:
+// the flips cost a second local check, which doubles the refinement where every patch takes it.
+constexpr double worth_flipping_below = 0.017453292519943295;
 
 double smallest_angle(const dvec3& a, const dvec3& b, const dvec3& c) {
     auto angle = [](const dvec3& p, const dvec3& q, const dvec3& r) {

@@ -185,18 +185,29 @@ std::vector<double> clearance_offsets(std::span<const KnotBranch> branches, doub
     // nearly parallel branches (fig. 1.24c has many). So every 16 sweeps the remaining growth is
     // extrapolated from the ratio of the last two sweeps' growth; an overshoot only gives a larger
     // solution (the sweeps never decrease t), which is still valid, just more conservative.
+    //
+    // The pair terms are computed once, and the sweeps get a work budget of about two million
+    // pair updates: a knot of dozens of nearly parallel children (a fuzzed grammar had 33)
+    // otherwise spent seconds here before giving up.
+    std::vector<double> ahead(m * m), lateral(m * m);
+    for (std::size_t a = 0; a < m; ++a)
+        for (std::size_t b = 0; b < m; ++b) {
+            const double c = std::clamp(glm::dot(branches[a].axis, branches[b].axis), -1.0, 1.0);
+            ahead[a * m + b] = std::max(c, 0.0);
+            lateral[a * m + b] = radius[b] * std::sqrt(std::max(0.0, 1.0 - c * c));
+        }
+    const int max_sweeps = static_cast<int>(
+        std::clamp<std::size_t>(2'000'000 / std::max<std::size_t>(m * m, 1), 64, 200'000));
     std::vector<double> before(m);
     double previous_growth = 0.0;
-    for (int sweep = 0; sweep < 200000; ++sweep) {
+    for (int sweep = 0; sweep < max_sweeps; ++sweep) {
         before = t;
         bool changed = false;
         for (std::size_t a = 0; a < m; ++a)
             for (std::size_t b = 0; b < m; ++b) {
                 if (a == b) continue;
-                const double c =
-                    std::clamp(glm::dot(branches[a].axis, branches[b].axis), -1.0, 1.0);
-                const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
-                const double need = std::max(c, 0.0) * t[b] + radius[b] * s + margin * radius[a];
+                const double need =
+                    ahead[a * m + b] * t[b] + lateral[a * m + b] + margin * radius[a];
                 if (t[a] < need) {
                     t[a] = need * (1.0 + 1e-9) + 1e-300;
                     changed = true;

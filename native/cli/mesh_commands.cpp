@@ -88,7 +88,9 @@ int run_mesh(int argc, char** argv) {
                 }});
     parser.add({"--max-nodes", "N", "refuse skeletons with more than N nodes",
                 [&](std::string_view v) { options.max_nodes = parse_unsigned("--max-nodes", v); }});
-    parser.add({"--max-triangles", "N", "refuse meshes with more than N triangles",
+    parser.add({"--max-triangles", "N",
+                "refuse meshes with more than N triangles (default " +
+                    std::to_string(MeshOptions{}.max_triangles) + ")",
                 [&](std::string_view v) {
                     options.max_triangles = parse_unsigned("--max-triangles", v);
                 }});

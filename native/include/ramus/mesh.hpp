@@ -42,8 +42,11 @@ struct MeshOptions {
     bool refine = false;
     // Spacing of the sweep's inserted contours, relative to the smaller child radius.
     double interval = 0.5;
-    // Refuses (LimitError) before allocating a mesh with more triangles than this.
-    std::uint64_t max_triangles = 100'000'000;
+    // Refuses (LimitError) a mesh with more triangles than this: first from a cheap estimate
+    // (each drawn segment makes at least one band of the thinnest ring size) before any work,
+    // then exactly before the mesh is allocated. A refined mesh peaks at about 110-180 bytes per
+    // triangle, so the default keeps a tree near 2-4 GB.
+    std::uint64_t max_triangles = 20'000'000;
     Control control;
 };
 

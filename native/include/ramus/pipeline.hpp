@@ -20,7 +20,7 @@ struct GrowOptions {
     bool refine = true;                  // MeshOptions::refine: refined knots (false: direct)
     double interval = 0.5;               // MeshOptions::interval (relative to the smaller radius)
     std::uint64_t max_nodes = 5'000'000; // InterpretOptions::max_nodes
-    std::uint64_t max_triangles = 100'000'000; // MeshOptions::max_triangles
+    std::uint64_t max_triangles = MeshOptions{}.max_triangles;
 };
 
 struct TreeStats {

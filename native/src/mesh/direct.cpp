@@ -482,6 +482,30 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     const double radius_floor = 1e-5 * length_scale; // no ring is thinner than this
     const double radius_fallback = std::max(radius_floor, 1e-3 * max_radius);
 
+    // A first, cheap refusal before any work: every drawn segment longer than the merge length
+    // makes at least a band of 2 n triangles, n its ring size counted against the thickest ring
+    // of the whole tree (never more than against its own piece's), knots and caps on top.
+    {
+        std::uint64_t band_triangles = 0;
+        for (std::size_t i = 0; i < node_count; ++i) {
+            const NodeId parent = skeleton.parent[i];
+            if (parent == no_node ||
+                !(glm::distance(skeleton.position[i],
+                                skeleton.position[static_cast<std::size_t>(parent)]) >
+                  merge_length))
+                continue;
+            const double r = skeleton.radius[i] > 0.0 ? skeleton.radius[i] : 0.0;
+            band_triangles +=
+                2 * static_cast<std::uint64_t>(ring_count_for(r, max_radius, options.resolution));
+        }
+        if (band_triangles > options.max_triangles)
+            throw LimitError("triangles in the mesh", options.max_triangles,
+                             "the tree's segments alone make " + std::to_string(band_triangles) +
+                                 "; raise the limit with --max-triangles (Python: "
+                                 "max_triangles=) or lower --resolution",
+                             "max_triangles");
+    }
+
     // 2. The cleaned tree: zero-length segments merged into their parent (their children move up
     //    to it), radii cleaned, children in generation (= id) order.
     std::vector<NodeId> representative(node_count), kept_parent(node_count, no_node);
@@ -1076,8 +1100,11 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
                     .count);
     }
     if (triangle_total > options.max_triangles)
-        throw LimitError("max_triangles", triangle_total,
-                         "raise --max-triangles or lower --resolution");
+        throw LimitError("triangles in the mesh", options.max_triangles,
+                         "the mesh would have " + std::to_string(triangle_total) +
+                             "; raise the limit with --max-triangles (Python: max_triangles=) "
+                             "or lower --resolution",
+                         "max_triangles");
     if (vertices.size() + caps > static_cast<std::size_t>(INT32_MAX))
         throw LimitError("max_vertices", vertices.size() + caps, "lower --resolution");
 

@@ -64,8 +64,9 @@ std::string heavy_grammar() {
 }
 
 TEST(CliInterrupt, MeshStopsWithStatus130) {
-    const auto r = interrupt_after({"mesh", heavy_grammar(), "-o", "/dev/null.ply"},
-                                   std::chrono::milliseconds(400));
+    const auto r = interrupt_after(
+        {"mesh", heavy_grammar(), "--max-triangles", "1000000000", "-o", "/dev/null.ply"},
+        std::chrono::milliseconds(400));
     EXPECT_EQ(r.status, 130) << r.err;
     EXPECT_NE(r.err.find("interrupted"), std::string::npos) << r.err;
 }

@@ -229,6 +229,30 @@ TEST(MeshDirect, NonFiniteInputIsAClearError) {
     EXPECT_THROW(mesh_direct(b.done(), options), LimitError);
 }
 
+TEST(MeshDirect, TriangleLimitRefusesFromTheEstimateBeforeWork) {
+    // 2000 segments at resolution 8 make at least 2 x 8 triangles each: 32 000 > 20 000.
+    SkeletonBuilder b;
+    NodeId at = b.root({0, 0, 0}, 0.1);
+    for (int i = 1; i <= 2000; ++i)
+        at = b.to(at, {0, 0, 0.01 * i}, 0.1);
+    const Skeleton s = b.done();
+    for (bool refine : {false, true}) {
+        MeshOptions options;
+        options.refine = refine;
+        options.max_triangles = 20'000;
+        try {
+            (void)mesh_direct(s, options);
+            ADD_FAILURE() << "no LimitError";
+        } catch (const LimitError& e) {
+            EXPECT_EQ(e.option(), "max_triangles");
+            EXPECT_NE(std::string(e.what()).find("segments alone make 32000"), std::string::npos)
+                << e.what();
+        }
+        options.max_triangles = 40'000; // the real mesh (32 000 band triangles + caps) fits
+        EXPECT_LE(mesh_direct(s, options).triangle_count(), 40'000u);
+    }
+}
+
 TEST(MeshDirect, OneComponentPerRoot) {
     SkeletonBuilder b;
     for (int piece = 0; piece < 4; ++piece) {

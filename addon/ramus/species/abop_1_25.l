@@ -4,8 +4,8 @@
    thins each new generation. */
 angle increment: 22.5
 initial line width: 1.6
-line width increment: 0.3
-width scale: 0.05
+line width increment: 0.22
+width scale: 0.09
 derivation length: 6
 axiom: !(1.6)A
 A --> [&FL!A]/(112.5)[&FL!A]/(157.5)[&FL!A]

@@ -1025,7 +1025,9 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
         if (((knots.rend() - knot) & 1023) == 0 && options.control.cancelled())
             throw CancelledError();
         const auto k = static_cast<std::size_t>(knots.rend() - knot) - 1;
-        if (refined[k]) continue;
+        // Refined knots have their patch; a knot of wrapped tips only, whose hull did not fit,
+        // was capped as a tip and has nothing to stitch.
+        if (refined[k] || knot->child_count == 0) continue;
         plan_of[k] = static_cast<std::int32_t>(planned.size());
         KnotStitcher& planner = planned.emplace_back(rings);
         Ring& parent = rings[static_cast<std::size_t>(knot->parent_ring)];
@@ -1088,7 +1090,7 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     for (const BuiltPatch& built : patches)
         triangle_total += built.patch.triangles.size();
     for (std::size_t k = 0; k < knots.size(); ++k) {
-        if (refined[k]) continue;
+        if (refined[k] || knots[k].child_count == 0) continue;
         const Knot& knot = knots[k];
         triangle_total +=
             static_cast<std::uint64_t>(rings[static_cast<std::size_t>(knot.parent_ring)].count) +

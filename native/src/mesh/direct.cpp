@@ -196,6 +196,10 @@ void stitch_band(const Ring& lower, const Ring& upper, TriangleSink& sink) {
 // therefore needs at least as many vertices as the tree has leaves (see knot_parent_count).
 class KnotStitcher {
 public:
+    // Up to this many children every ring pair is a bridge candidate (the exact spanning tree of
+    // nearest vertices); wider fans bridge along the spanning tree of the ring centres.
+    static constexpr std::size_t all_pairs_up_to = 48;
+
     explicit KnotStitcher(const std::vector<Ring>& rings) : rings_(rings) {}
 
     // Builds the spanning tree of the children's rings, the composite walk and its anchors;
@@ -211,9 +215,36 @@ public:
                 child_vertices_[a][static_cast<std::size_t>(j)] = ring_vertex(r, j);
         }
         std::vector<Edge> candidates;
-        for (std::size_t a = 0; a < k; ++a)
-            for (std::size_t b = a + 1; b < k; ++b)
-                candidates.push_back(nearest(a, b));
+        if (k <= all_pairs_up_to) {
+            for (std::size_t a = 0; a < k; ++a)
+                for (std::size_t b = a + 1; b < k; ++b)
+                    candidates.push_back(nearest(a, b));
+        } else {
+            // A wide fan: all ring pairs would cost k^2 vertex scans and memory (a hostile
+            // grammar draws thousands of branches from one point). The spanning tree of the
+            // ring centres (Prim, O(k^2) time, O(k) memory) picks which rings to bridge; each
+            // bridge still joins the two rings' nearest vertices.
+            std::vector<double> best(k, std::numeric_limits<double>::infinity());
+            std::vector<std::size_t> link(k, k);
+            std::vector<char> in_tree(k, 0);
+            std::size_t current = 0;
+            for (std::size_t added = 1; added < k; ++added) {
+                in_tree[current] = 1;
+                std::size_t next = k;
+                for (std::size_t b = 0; b < k; ++b) {
+                    if (in_tree[b]) continue;
+                    const double d = glm::distance(ring(current).center, ring(b).center);
+                    if (d < best[b]) {
+                        best[b] = d;
+                        link[b] = current;
+                    }
+                    if (next == k || best[b] < best[next]) next = b;
+                }
+                candidates.push_back(
+                    nearest(std::min(next, link[next]), std::max(next, link[next])));
+                current = next;
+            }
+        }
         std::sort(candidates.begin(), candidates.end(), [](const Edge& x, const Edge& y) {
             if (x.distance != y.distance) return x.distance < y.distance;
             if (x.ring_a != y.ring_a) return x.ring_a < y.ring_a;
@@ -243,7 +274,7 @@ public:
         for (std::size_t a = 0; a < k; ++a)
             if (degree_[a] <= 1 && (root == k || ring(a).radius > ring(root).radius)) root = a;
         composite_.clear();
-        walk(root, edges_.size(), 0);
+        walk(root);
 
         // Preferred anchors: one free vertex per leaf ring, the one farthest from the parent's
         // axis (where a parent vertex most naturally faces it). The walk root's comes first.
@@ -414,33 +445,73 @@ private:
         return best;
     }
 
-    // Depth-first walk of ring `a`, entered at local vertex `entry` over bridge `from`
-    // (edges_.size() for the walk's root), each ring in its own vertex order. A bridge is crossed
-    // out of a vertex and back to it, so the vertex is visited once more.
-    void walk(std::size_t a, std::size_t from, std::int32_t entry) {
-        const Ring& r = ring(a);
-        for (std::int32_t i = 0; i < r.count; ++i) {
-            const std::int32_t local = (entry + i) % r.count;
-            composite_.push_back({a, local});
-            for (std::size_t e = 0; e < edges_.size(); ++e) {
-                if (e == from) continue;
+    // Depth-first walk of the rings from `root`, each ring entered at the vertex its bridge
+    // lands on and walked in its own vertex order. A bridge is crossed out of a vertex and back
+    // to it, so the vertex is visited once more. An explicit stack: a fan of thousands of rings
+    // may chain them deeper than the call stack allows.
+    void walk(std::size_t root) {
+        const std::size_t k = children_.size(), none = edges_.size();
+        incident_.assign(k, {});
+        for (std::size_t e = 0; e < edges_.size(); ++e) {
+            incident_[edges_[e].ring_a].push_back(e);
+            incident_[edges_[e].ring_b].push_back(e);
+        }
+        struct Frame {
+            std::size_t ring, from; // `from`: the bridge it was entered over (none for the root)
+            std::int32_t entry, step;
+            std::size_t next_edge; // into incident_[ring], for the vertex at `step`
+        };
+        std::vector<Frame> stack;
+        auto enter = [&](std::size_t a, std::size_t from, std::int32_t entry) {
+            stack.push_back({a, from, entry, 0, 0});
+            composite_.push_back({a, entry});
+        };
+        enter(root, none, 0);
+        while (!stack.empty()) {
+            Frame& f = stack.back();
+            const std::int32_t count = ring(f.ring).count;
+            const std::int32_t local = (f.entry + f.step) % count;
+            const auto& incident = incident_[f.ring];
+            std::size_t next = k, via = none;
+            std::int32_t landing = 0;
+            while (f.next_edge < incident.size() && next == k) {
+                const std::size_t e = incident[f.next_edge++];
+                if (e == f.from) continue;
                 const Edge& edge = edges_[e];
-                if (edge.ring_a == a && edge.vertex_a == local) {
-                    walk(edge.ring_b, e, edge.vertex_b);
-                    composite_.push_back({a, local});
-                } else if (edge.ring_b == a && edge.vertex_b == local) {
-                    walk(edge.ring_a, e, edge.vertex_a);
-                    composite_.push_back({a, local});
+                if (edge.ring_a == f.ring && edge.vertex_a == local) {
+                    next = edge.ring_b;
+                    landing = edge.vertex_b;
+                    via = e;
+                } else if (edge.ring_b == f.ring && edge.vertex_b == local) {
+                    next = edge.ring_a;
+                    landing = edge.vertex_a;
+                    via = e;
                 }
             }
+            if (next != k) {
+                enter(next, via, landing); // invalidates f
+                continue;
+            }
+            if (++f.step < count) {
+                f.next_edge = 0;
+                composite_.push_back({f.ring, (f.entry + f.step) % count});
+                continue;
+            }
+            const Frame done = f;
+            stack.pop_back();
+            if (done.from != none) composite_.push_back({done.ring, done.entry});
+            if (!stack.empty()) {
+                const Frame& back = stack.back();
+                composite_.push_back({back.ring, (back.entry + back.step) % ring(back.ring).count});
+            }
         }
-        if (from != edges_.size()) composite_.push_back({a, entry});
     }
 
     const std::vector<Ring>& rings_;
     std::vector<std::int32_t> children_;
     std::vector<std::vector<dvec3>> child_vertices_;
     std::vector<Edge> edges_;
+    std::vector<std::vector<std::size_t>> incident_; // per ring: its bridges, in edges_ order
     std::vector<std::size_t> degree_;
     std::vector<Visit> composite_;
     std::vector<std::size_t> anchors_; // composite positions of the forced parent steps
@@ -1204,6 +1275,7 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     // 8. Fidelity: signed distance of every surface vertex to the union of the branch cones near
     //    its node (its own segment, its parent's, its siblings' and its children's).
     {
+        constexpr std::int32_t fidelity_children = 48;
         auto signed_distance = [&](const dvec3& p, std::size_t end) {
             const auto start = static_cast<std::size_t>(kept_parent[end]);
             const dvec3 a = skeleton.position[start], b = skeleton.position[end];
@@ -1221,8 +1293,12 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
                 best = std::min(best, signed_distance(vertices[v], end));
                 scale = std::max(scale, radius[end]);
             };
+            // At most the first few dozen children of a node: a fan of thousands of branches
+            // would make this pass quadratic for a figure that only samples the surface.
             auto consider_children = [&](std::size_t of) {
-                for (std::int32_t c = child_total[of]; c < child_total[of + 1]; ++c)
+                const std::int32_t last =
+                    std::min(child_total[of + 1], child_total[of] + fidelity_children);
+                for (std::int32_t c = child_total[of]; c < last; ++c)
                     consider(static_cast<std::size_t>(children[static_cast<std::size_t>(c)]));
             };
             consider_children(n);
@@ -1233,7 +1309,8 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
             }
             if (kept_parent[n] != no_node) {
                 const auto up = static_cast<std::size_t>(kept_parent[n]);
-                consider_children(up); // n itself and its siblings
+                consider(n);
+                consider_children(up); // its siblings
                 if (kept_parent[up] != no_node) consider(up);
             }
             if (!std::isfinite(best)) continue;

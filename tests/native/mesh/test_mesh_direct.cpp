@@ -229,6 +229,29 @@ TEST(MeshDirect, NonFiniteInputIsAClearError) {
     EXPECT_THROW(mesh_direct(b.done(), options), LimitError);
 }
 
+TEST(MeshDirect, WideFansBridgeAlongTheCentresTreeAndStayClosed) {
+    // More children than the all-pairs bridge search takes (KnotStitcher::all_pairs_up_to):
+    // the spanning tree of the ring centres picks the bridges, the walk runs on an explicit stack.
+    for (int children : {60, 400}) {
+        SkeletonBuilder b;
+        const NodeId r = b.root({0, 0, 0}, 0.2);
+        const NodeId knot = b.step(r, {0, 0, 1}, 1.0, 0.2);
+        for (int c = 0; c < children; ++c) {
+            // A golden-angle spiral over the upper hemisphere: distinct directions.
+            const double polar = 10.0 + 70.0 * (c + 0.5) / children;
+            b.step(knot, direction(polar, 137.508 * c), 1.0, 0.01);
+        }
+        for (bool refine : {false, true}) {
+            MeshOptions options;
+            options.refine = refine;
+            const Mesh mesh = mesh_direct(b.done(), options);
+            const MeshCheck check = check_mesh(mesh.positions, mesh.triangles);
+            EXPECT_TRUE(check.contract_ok(1))
+                << children << " children, refine " << refine << ": " << check.summary();
+        }
+    }
+}
+
 TEST(MeshDirect, TriangleLimitRefusesFromTheEstimateBeforeWork) {
     // 2000 segments at resolution 8 make at least 2 x 8 triangles each: 32 000 > 20 000.
     SkeletonBuilder b;

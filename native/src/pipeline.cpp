@@ -54,6 +54,7 @@ Tree grow(const Grammar& grammar, const GrowOptions& options) {
     tree.stats.knots_narrowed = mesh_stats.knots_narrowed;
     tree.stats.merged = mesh_stats.merged_nodes + mesh_stats.merged_duplicates;
     tree.stats.inserted_contours = mesh_stats.inserted_contours;
+    tree.stats.refine_fallbacks = mesh_stats.refine_fallbacks;
     tree.stats.min_angle_deg = quality.min_angle_deg;
     tree.stats.share_under_10_deg = quality.share_under_10_deg;
     tree.stats.fidelity_outside = mesh_stats.fidelity_outside;
@@ -69,17 +70,17 @@ std::string stats_to_json(const TreeStats& s) {
     std::snprintf(json, sizeof json,
                   "{\"modules\": %llu, \"nodes\": %llu, \"knots\": %llu, "
                   "\"knot_kinds\": {\"sweep\": %llu, \"hull\": %llu, \"direct\": %llu, "
-                  "\"narrowed\": %llu}, \"merged\": %llu, "
+                  "\"narrowed\": %llu}, \"merged\": %llu, \"refine_fallbacks\": %llu, "
                   "\"inserted_contours\": %llu, \"vertices\": %llu, \"triangles\": %llu, "
                   "\"collisions\": %llu, \"min_angle_deg\": %.4f, \"share_under_10_deg\": %.5f, "
                   "\"fidelity\": {\"outside\": %.4f, \"inside\": %.4f}, "
                   "\"ms\": {\"derive\": %.3f, \"interpret\": %.3f, "
                   "\"refine\": %.3f, \"mesh\": %.3f}}",
                   u(s.modules), u(s.nodes), u(s.knots), u(s.knots_sweep), u(s.knots_hull),
-                  u(s.knots_direct), u(s.knots_narrowed), u(s.merged), u(s.inserted_contours),
-                  u(s.vertices), u(s.triangles), u(s.collisions), s.min_angle_deg,
-                  s.share_under_10_deg, s.fidelity_outside, s.fidelity_inside, s.ms.derive,
-                  s.ms.interpret, s.ms.refine, s.ms.mesh);
+                  u(s.knots_direct), u(s.knots_narrowed), u(s.merged), u(s.refine_fallbacks),
+                  u(s.inserted_contours), u(s.vertices), u(s.triangles), u(s.collisions),
+                  s.min_angle_deg, s.share_under_10_deg, s.fidelity_outside, s.fidelity_inside,
+                  s.ms.derive, s.ms.interpret, s.ms.refine, s.ms.mesh);
     return json;
 }
 

@@ -70,6 +70,9 @@ struct MeshStats {
     std::uint64_t wrapped_tips = 0;      // short tip children wrapped into their knot's hull
     std::uint64_t knots_narrowed = 0;    // knots whose rings were narrowed to fit short segments
     std::uint64_t sweep_fallbacks = 0;   // sweeps that failed their checks and became hulls
+    // 1 when the refined mesh came out with a non-finite vertex and the whole tree was meshed
+    // with the direct method instead (a safety net: no NaN reaches the output).
+    std::uint64_t refine_fallbacks = 0;
     std::uint64_t inserted_contours = 0; // contours the sweeps inserted
     // Fidelity, sampled on the ring and knot vertices (not the cap apexes): the largest signed
     // distance outside / inside the union of the branch cones (capsules with the radius

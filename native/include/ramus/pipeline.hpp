@@ -32,6 +32,7 @@ struct TreeStats {
     std::uint64_t knots_direct = 0;      // left to the direct stitch (refine off: all of them)
     std::uint64_t knots_narrowed = 0;    // refined knots narrowed to fit short segments
     std::uint64_t merged = 0;            // zero-length segments and duplicate siblings merged
+    std::uint64_t refine_fallbacks = 0;  // 1: refinement failed, the tree is meshed directly
     std::uint64_t inserted_contours = 0; // by the interval refinement's sweeps
     std::uint64_t vertices = 0;
     std::uint64_t triangles = 0;

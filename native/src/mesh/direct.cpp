@@ -519,7 +519,9 @@ private:
 
 } // namespace
 
-Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
+namespace {
+
+Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
     MeshStats stats;
     const std::size_t node_count = skeleton.size();
     if (options.resolution < 3 || options.resolution > 4096)
@@ -1322,6 +1324,27 @@ Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats
     }
 
     if (stats_out != nullptr) *stats_out = stats;
+    return mesh;
+}
+
+bool all_finite(const std::vector<float>& values) {
+    return std::all_of(values.begin(), values.end(), [](float v) { return std::isfinite(v); });
+}
+
+} // namespace
+
+Mesh mesh_direct(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
+    Mesh mesh = build_mesh(skeleton, options, stats_out);
+    if (options.refine && !all_finite(mesh.positions)) {
+        // A refined construction went wrong on this input (a bug to fix, found by fuzzing):
+        // the direct method, which does not depend on it, gives a valid mesh instead.
+        MeshOptions direct = options;
+        direct.refine = false;
+        mesh = build_mesh(skeleton, direct, stats_out);
+        if (stats_out != nullptr) stats_out->refine_fallbacks = 1;
+    }
+    if (!all_finite(mesh.positions))
+        throw Error("internal error: the mesh has a non-finite vertex; please report the grammar");
     return mesh;
 }
 

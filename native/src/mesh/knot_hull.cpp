@@ -160,6 +160,11 @@ std::vector<double> clearance_offsets(std::span<const KnotBranch> branches, doub
     // Relative safety margins: the inequalities of §4 are strict, and the output is float32.
     constexpr double margin = 0.02;
     const std::size_t m = branches.size();
+    // The iteration is quadratic in the branches (and so is its memory): a fan wider than this
+    // gets no hull (the mesher keeps the direct stitch) rather than seconds and gigabytes.
+    constexpr std::size_t max_hull_branches = 256;
+    if (m > max_hull_branches)
+        return std::vector<double>(m, std::numeric_limits<double>::infinity());
     std::vector<double> radius(m), t(m);
     for (std::size_t a = 0; a < m; ++a)
         radius[a] = branches[a].radius * radius_scale;

@@ -9,6 +9,7 @@ from bpy_extras import object_utils
 
 from ..core import native, settings, species
 from . import mesh as tree_mesh
+from .layout import draw_growth_settings
 from .preferences import DEFAULTS, preferences
 
 SPECIES_ITEMS = [(s.id, s.label, s.description) for s in species.SPECIES]
@@ -75,15 +76,7 @@ class MESH_OT_ramus_tree_add(bpy.types.Operator, object_utils.AddObjectHelper):
         row.operator("wm.operator_preset_add", text="", icon='ADD').operator = self.bl_idname
         layout.prop(self, "species")
         layout.prop(self, "grammar")
-        col = layout.column(align=True)
-        for name in ("steps", "seed", "resolution", "width_scale"):
-            col.prop(self, name)
-        row = layout.row(align=True)
-        row.prop(self, "refine")
-        sub = row.row()
-        sub.active = self.refine
-        sub.prop(self, "interval")
-        layout.prop(self, "decimate_ratio")
+        draw_growth_settings(layout, self)
         layout.prop(self, "smooth")
         layout.prop(self, "points")
         layout.prop(self, "align")

@@ -6,6 +6,7 @@ from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, P
 
 from ..core import native, species
 from . import mesh as tree_mesh
+from .layout import draw_growth_settings
 from .operators import SPECIES_ITEMS
 
 
@@ -52,15 +53,7 @@ class VIEW3D_PT_ramus(bpy.types.Panel):
         row.operator("ramus.text_new", text="", icon='FILE_NEW').species = props.species
         if props.text is None:
             layout.label(text="No Text: growing the species", icon='INFO')
-        col = layout.column(align=True)
-        for name in ("steps", "seed", "resolution", "width_scale"):
-            col.prop(props, name)
-        row = layout.row(align=True)
-        row.prop(props, "refine")
-        sub = row.row()
-        sub.active = props.refine
-        sub.prop(props, "interval")
-        layout.prop(props, "decimate_ratio")
+        draw_growth_settings(layout, props)
         row = layout.row()
         row.prop(props, "smooth")
         row.prop(props, "points")

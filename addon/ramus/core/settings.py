@@ -13,7 +13,7 @@ def grammar_text(grammar="", species_id=species.DEFAULT):
     return grammar if grammar.strip() else species.grammar(species_id or species.DEFAULT)
 
 
-def grow_kwargs(steps=-1, seed=-1, resolution=8, refine=False, interval=0.0, width_scale=0.0,
+def grow_kwargs(steps=-1, seed=-1, resolution=8, refine=True, interval=0.0, width_scale=0.0,
                 limits=None, cancel=None, filename="<grammar>"):
     kwargs = dict(resolution=int(resolution), refine=bool(refine), filename=filename)
     if steps is not None and steps >= 0:

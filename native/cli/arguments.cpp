@@ -110,6 +110,15 @@ std::optional<std::vector<std::string>> ArgumentParser::parse(int argc, char** a
     return positional;
 }
 
+std::optional<std::string> ArgumentParser::parse_grammar_path(int argc, char** argv) {
+    auto positional = parse(argc, argv);
+    if (!positional) return std::nullopt;
+    if (positional->size() != 1)
+        throw UsageError(command_ + " takes exactly one grammar file (see ramus " + command_ +
+                         " --help)");
+    return std::move(positional->front());
+}
+
 std::uint64_t parse_unsigned(std::string_view option, std::string_view text) {
     std::uint64_t value = 0;
     auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);

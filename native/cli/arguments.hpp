@@ -44,6 +44,8 @@ public:
     void add_limits(Limits& limits);
     // Parses argv; positional arguments are returned. Returns nullopt when --help was printed.
     std::optional<std::vector<std::string>> parse(int argc, char** argv);
+    // Parses argv for a command that takes exactly one grammar file; nullopt after --help.
+    std::optional<std::string> parse_grammar_path(int argc, char** argv);
     std::string help() const;
 
 private:

@@ -33,13 +33,11 @@ int run_derive(int argc, char** argv) {
     parser.add_limits(options.limits);
 
     return run_guarded([&] {
-        const auto positional = parser.parse(argc, argv);
-        if (!positional) return int(exit_ok);
-        if (positional->size() != 1)
-            throw UsageError("derive takes exactly one grammar file (see ramus derive --help)");
+        const auto path = parser.parse_grammar_path(argc, argv);
+        if (!path) return int(exit_ok);
         options.control.cancel = &interrupt_flag();
         const auto parse_start = std::chrono::steady_clock::now();
-        const Grammar grammar = parse_grammar(positional->front(), options.limits);
+        const Grammar grammar = parse_grammar(*path, options.limits);
         const double parse_ms = milliseconds_since(parse_start);
 
         const auto derive_start = std::chrono::steady_clock::now();

@@ -30,12 +30,10 @@ int run_skeleton(int argc, char** argv) {
     parser.add_limits(options.limits);
 
     return run_guarded([&] {
-        const auto positional = parser.parse(argc, argv);
-        if (!positional) return int(exit_ok);
-        if (positional->size() != 1)
-            throw UsageError("skeleton takes exactly one grammar file (see ramus skeleton --help)");
+        const auto path = parser.parse_grammar_path(argc, argv);
+        if (!path) return int(exit_ok);
         options.control.cancel = &interrupt_flag();
-        const Grammar grammar = parse_grammar(positional->front(), options.limits);
+        const Grammar grammar = parse_grammar(*path, options.limits);
         const Derivation derivation = derive(grammar, options);
         const Word drawn = drawn_word(grammar, derivation.word, options);
         interpret_options.limits = options.limits;
@@ -101,12 +99,10 @@ int run_mesh(int argc, char** argv) {
     parser.add_limits(options.derive.limits);
 
     return run_guarded([&] {
-        const auto positional = parser.parse(argc, argv);
-        if (!positional) return int(exit_ok);
-        if (positional->size() != 1)
-            throw UsageError("mesh takes exactly one grammar file (see ramus mesh --help)");
+        const auto path = parser.parse_grammar_path(argc, argv);
+        if (!path) return int(exit_ok);
         options.derive.control.cancel = &interrupt_flag();
-        const Grammar grammar = parse_grammar(positional->front(), options.derive.limits);
+        const Grammar grammar = parse_grammar(*path, options.derive.limits);
         const Tree tree = grow(grammar, options);
         if (output.empty()) {
             std::cout << mesh_to_obj(tree.mesh);

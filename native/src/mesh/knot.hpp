@@ -109,9 +109,11 @@ dvec3 patch_vertex(const dvec3& centre, std::span<const KnotBranch> branches,
 
 // The cheap local check: true when two triangles of the patch, or a patch triangle and the first
 // band of a tube leaving a ring (one radius long), intersect other than in shared vertices/edges.
-// Conservative (near-touching counts as intersecting).
+// Conservative (near-touching counts as intersecting). Pairs that share one vertex are settled
+// for the whole star of that vertex at once where it is a plain fan; certify_vertex_stars = false
+// tests every pair instead (the reference the tests compare the fast path with).
 bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
-                           const KnotPatch& patch);
+                           const KnotPatch& patch, bool certify_vertex_stars = true);
 
 // The constructions on their own (no fallback). They return false when they cannot build a patch
 // within the branches' max_offset at radius scale 1 or when their own consistency checks fail.

@@ -139,13 +139,22 @@ bool vertex_pair_intersects(const dvec3& v, const dvec3& a1, const dvec3& a2, co
     return false;
 }
 
-bool pair_intersects(const Triangle& a, const Triangle& b, double tolerance) {
+// `star_is_fan[v]`: vertex v's star is certified (certify_stars), so two triangles that share only
+// v cannot overlap.
+bool pair_intersects(const Triangle& a, const Triangle& b, double tolerance,
+                     std::span<const char> star_is_fan) {
     int shared = 0;
     std::array<int, 3> match{-1, -1, -1}; // match[i]: index in b of a's vertex i
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j)
             if (a.id[static_cast<std::size_t>(i)] == b.id[static_cast<std::size_t>(j)])
                 match[static_cast<std::size_t>(i)] = j, ++shared;
+    if (shared == 1 && !star_is_fan.empty()) {
+        for (int i = 0; i < 3; ++i)
+            if (match[static_cast<std::size_t>(i)] >= 0 &&
+                star_is_fan[static_cast<std::size_t>(a.id[static_cast<std::size_t>(i)])])
+                return false;
+    }
     if (shared == 0) {
         static constexpr int all[] = {0, 1, 2};
         if (strictly_one_side(a, b, all, tolerance) || strictly_one_side(b, a, all, tolerance))
@@ -194,10 +203,107 @@ bool pair_intersects(const Triangle& a, const Triangle& b, double tolerance) {
                                   b.p[static_cast<std::size_t>((jb + 2) % 3)], tolerance);
 }
 
+
+// Certifies vertex stars, which replaces most pair tests: two triangles that share exactly one
+// vertex v meet in a convex set containing v, so if they overlap at all they overlap right next to
+// v, and whether they do depends only on their corners at v. Project v's star along the mean of its
+// normals: when every triangle keeps its orientation (its normal has a positive component along
+// the projection direction), the corners become angular wedges that follow each other around v
+// (consecutive triangles share an edge), and when they wind around v at most once, no two wedges
+// overlap, so no pair in the star does. A star that is not one fan, that folds, or that needs a
+// tolerance to decide keeps its pair tests.
+std::vector<char> certify_stars(std::span<const Triangle> triangles, std::int64_t vertex_count) {
+    std::vector<std::int32_t> first(static_cast<std::size_t>(vertex_count) + 1, 0);
+    for (const Triangle& t : triangles)
+        for (std::int64_t id : t.id)
+            ++first[static_cast<std::size_t>(id) + 1];
+    for (std::size_t v = 1; v < first.size(); ++v)
+        first[v] += first[v - 1];
+    std::vector<std::int32_t> corner(first.back()); // triangle * 3 + corner at the vertex
+    {
+        std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
+        for (std::size_t t = 0; t < triangles.size(); ++t)
+            for (std::size_t c = 0; c < 3; ++c)
+                corner[static_cast<std::size_t>(
+                    fill[static_cast<std::size_t>(triangles[t].id[c])]++)] =
+                    static_cast<std::int32_t>(t * 3 + c);
+    }
+    constexpr double margin = 1e-9;
+    constexpr std::size_t largest_star = 64;
+    std::array<std::int32_t, largest_star> order{};
+    std::vector<char> certified(static_cast<std::size_t>(vertex_count), 0);
+    for (std::size_t v = 0; v < certified.size(); ++v) {
+        const std::span<const std::int32_t> star(corner.data() + first[v],
+                                                 static_cast<std::size_t>(first[v + 1] - first[v]));
+        if (star.size() < 2 || star.size() > largest_star) continue;
+        auto triangle = [&](std::int32_t c) -> const Triangle& {
+            return triangles[static_cast<std::size_t>(c / 3)];
+        };
+        // The corner's wedge runs from its next vertex to its previous one (counter-clockwise).
+        auto from = [&](std::int32_t c) { return triangle(c).id[static_cast<std::size_t>((c % 3 + 1) % 3)]; };
+        auto to = [&](std::int32_t c) { return triangle(c).id[static_cast<std::size_t>((c % 3 + 2) % 3)]; };
+        // Chain the wedges: the one starting where no other ends opens the fan; none: closed.
+        std::size_t start = 0;
+        int openings = 0;
+        for (std::size_t i = 0; i < star.size(); ++i) {
+            int ends_here = 0;
+            for (std::size_t j = 0; j < star.size(); ++j)
+                ends_here += to(star[j]) == from(star[i]) ? 1 : 0;
+            if (ends_here > 1) openings = 2; // an edge used twice the same way: not one fan
+            if (ends_here == 0) start = i, ++openings;
+        }
+        if (openings > 1) continue;
+        const bool closed = openings == 0;
+        std::size_t length = 0;
+        for (std::int32_t c = star[start]; length < star.size();) {
+            order[length++] = c;
+            std::size_t next = star.size();
+            for (std::size_t j = 0; j < star.size(); ++j)
+                if (from(star[j]) == to(c)) next = j;
+            if (next == star.size() || star[next] == star[start]) break;
+            c = star[next];
+        }
+        if (length != star.size() || (closed && (length < 3 || from(order[0]) != to(order[length - 1]))))
+            continue;
+        dvec3 mean(0.0);
+        for (std::size_t i = 0; i < length; ++i)
+            mean += triangle(order[i]).normal;
+        const double mean_length = glm::length(mean);
+        if (!(mean_length > margin)) continue;
+        const dvec3 n = mean / mean_length;
+        bool fan = true;
+        for (std::size_t i = 0; i < length && fan; ++i)
+            fan = glm::dot(triangle(order[i]).normal, n) > margin;
+        if (!fan) continue;
+        const dvec3& apex = triangle(order[0]).p[static_cast<std::size_t>(order[0] % 3)];
+        auto direction = [&](std::int32_t c, int step) {
+            const dvec3 d =
+                triangle(c).p[static_cast<std::size_t>((c % 3 + step) % 3)] - apex;
+            const dvec3 flat = d - glm::dot(d, n) * n;
+            const double l = glm::length(flat);
+            return l > 0.0 ? flat / l : dvec3(0.0);
+        };
+        // The wedges advance counter-clockwise from the first wedge's start ray; they wind
+        // around v at most once unless a later wedge reaches that ray again (the closed fan's
+        // last wedge ends on it by construction).
+        const dvec3 ray = direction(order[0], 1);
+        if (ray == dvec3(0.0)) continue;
+        const std::size_t last = closed ? length - 1 : length;
+        for (std::size_t i = 1; i < last && fan; ++i) {
+            const dvec3 u = direction(order[i], 1), w = direction(order[i], 2);
+            const bool reaches = glm::dot(glm::cross(u, ray), n) > -margin &&
+                                 glm::dot(glm::cross(ray, w), n) > -margin;
+            fan = u != dvec3(0.0) && w != dvec3(0.0) && !reaches;
+        }
+        certified[v] = fan ? 1 : 0;
+    }
+    return certified;
+}
+
 } // namespace
 
 bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
-                           const KnotPatch& patch) {
+                           const KnotPatch& patch, bool certify_vertex_stars) {
     // Vertex ids: ring vertices first (ring by ring), then interior, then the tube bands' rings.
     std::vector<std::int64_t> ring_first(branches.size());
     std::int64_t next = 0;
@@ -242,6 +348,8 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
             add(b0, a1, b1, outer + k, ring_first[b] + k1, outer + k1);
         }
     }
+    const std::vector<char> star_is_fan =
+        certify_vertex_stars ? certify_stars(triangles, next) : std::vector<char>{};
     double scale = 0.0;
     for (const Triangle& t : triangles)
         scale = std::max({scale, glm::length(t.hi - t.lo)});
@@ -273,7 +381,7 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
                 b.lo.y > a.hi.y + tolerance || b.hi.y < a.lo.y - tolerance ||
                 b.lo.z > a.hi.z + tolerance || b.hi.z < a.lo.z - tolerance)
                 continue;
-            if (pair_intersects(a, b, tolerance)) return true;
+            if (pair_intersects(a, b, tolerance, star_is_fan)) return true;
         }
     }
     return false;

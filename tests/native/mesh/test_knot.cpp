@@ -312,3 +312,35 @@ TEST(Knot, RejectsMalformedBranches) {
 
 } // namespace
 } // namespace ramus::test
+namespace ramus::test {
+namespace {
+
+// The local check settles the pairs that share one vertex for the whole vertex star at once
+// (certified fans). It must decide exactly as testing every pair does: on the grid's patches as
+// built, and with their interior vertices shaken until stars fold and triangles cross.
+TEST(Knot, LocalCheckStarsAgreeWithPairTests) {
+    std::mt19937 rng(7u);
+    std::normal_distribution<double> shake(0.0, 1.0);
+    const dvec3 centre(0.25, -0.5, 1.0);
+    int intersecting = 0, clean = 0, disagreements = 0;
+    for (const Case& c : stress_grid()) {
+        const KnotPatch built = knot::build_knot(centre, c.branches);
+        for (double amplitude : {0.0, 0.005, 0.02, 0.08}) {
+            KnotPatch patch = built;
+            for (dvec3& p : patch.interior)
+                p += amplitude * dvec3(shake(rng), shake(rng), shake(rng));
+            const bool fast = knot::patch_self_intersects(centre, c.branches, patch, true);
+            const bool every_pair = knot::patch_self_intersects(centre, c.branches, patch, false);
+            (every_pair ? intersecting : clean) += 1;
+            if (fast != every_pair) ++disagreements;
+            EXPECT_EQ(fast, every_pair) << c.name << " shaken by " << amplitude;
+        }
+    }
+    std::printf("[ local check ] %d intersecting, %d clean patches, %d disagreements\n",
+                intersecting, clean, disagreements);
+    EXPECT_GT(intersecting, 50); // the shaking does fold patches...
+    EXPECT_GT(clean, 200);       // ...and most built ones pass
+}
+
+} // namespace
+} // namespace ramus::test

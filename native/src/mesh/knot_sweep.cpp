@@ -228,9 +228,17 @@ public:
         double depth = 0.0;
         level.kernel = kernel(h, depth);
         if (!(depth > 1e-3 * std::min(children_[0].r, children_[1].r))) return false;
-        std::sort(vertices.begin(), vertices.end(), [&](const Vertex& a, const Vertex& b) {
-            return angle(a.p, level.kernel) < angle(b.p, level.kernel);
-        });
+        // Each vertex's angle once, not once per comparison (atan2 led the sweep's profile).
+        {
+            std::vector<std::pair<double, std::size_t>> by_angle(vertices.size());
+            for (std::size_t v = 0; v < vertices.size(); ++v)
+                by_angle[v] = {angle(vertices[v].p, level.kernel), v};
+            std::sort(by_angle.begin(), by_angle.end());
+            std::vector<Vertex> sorted(vertices.size());
+            for (std::size_t v = 0; v < vertices.size(); ++v)
+                sorted[v] = vertices[by_angle[v].second];
+            vertices = std::move(sorted);
+        }
         if (vertices.size() < 3) return false;
         // Star-shaped, counter-clockwise, and the ellipse labels change exactly at crossings.
         for (std::size_t v = 0; v < vertices.size(); ++v) {

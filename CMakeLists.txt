@@ -37,6 +37,7 @@ if(RAMUS_FUZZ)
 endif()
 
 find_package(glm REQUIRED)
+find_package(Threads REQUIRED)
 if(NOT TARGET glm::glm)
   add_library(glm::glm ALIAS glm)
 endif()

@@ -2,7 +2,7 @@
 add_library(ramus_core STATIC)
 target_include_directories(ramus_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ramus_core PUBLIC glm::glm PRIVATE ramus_warnings)
+target_link_libraries(ramus_core PUBLIC glm::glm Threads::Threads PRIVATE ramus_warnings)
 target_compile_definitions(ramus_core PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 
 add_subdirectory(src/lsystem)

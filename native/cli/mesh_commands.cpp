@@ -92,6 +92,14 @@ int run_mesh(int argc, char** argv) {
                 [&](std::string_view v) {
                     options.max_triangles = parse_unsigned("--max-triangles", v);
                 }});
+    parser.add({"--threads", "N",
+                "threads building the knot patches (default 0: one per hardware thread); the "
+                "mesh is the same for every N",
+                [&](std::string_view v) {
+                    const auto n = parse_unsigned("--threads", v);
+                    if (n > 1024) throw UsageError("--threads: must be at most 1024");
+                    options.threads = static_cast<int>(n);
+                }});
     parser.add({"-o", "OUT", "write OUT.obj or OUT.ply instead of OBJ on standard output",
                 [&](std::string_view v) { output = v; }});
     parser.add({"--stats", "", "print statistics as JSON on standard error",

@@ -38,6 +38,7 @@ Tree grow(const Grammar& grammar, const GrowOptions& options) {
     mesh_options.control = options.derive.control;
     mesh_options.refine = options.refine;
     mesh_options.interval = options.interval;
+    mesh_options.threads = options.threads;
     MeshStats mesh_stats;
     tree.mesh = mesh_direct(tree.skeleton, mesh_options, &mesh_stats);
     tree.stats.collisions = find_collisions(tree.skeleton).count();

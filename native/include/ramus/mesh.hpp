@@ -47,6 +47,9 @@ struct MeshOptions {
     // then exactly before the mesh is allocated. A refined mesh peaks at about 110-180 bytes per
     // triangle, so the default keeps a tree near 2-4 GB.
     std::uint64_t max_triangles = 20'000'000;
+    // Threads building the knot patches (0: one per hardware thread). The mesh is the same, byte
+    // for byte, whatever the count.
+    int threads = 0;
     Control control;
 };
 

@@ -21,6 +21,7 @@ struct GrowOptions {
     double interval = 0.5;               // MeshOptions::interval (relative to the smaller radius)
     std::uint64_t max_nodes = 5'000'000; // InterpretOptions::max_nodes
     std::uint64_t max_triangles = MeshOptions{}.max_triangles;
+    int threads = 0;                     // MeshOptions::threads (0: one per hardware thread)
 };
 
 struct TreeStats {

@@ -10,14 +10,20 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <exception>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <span>
+#include <stdexcept>
 #include <string>
+#include <system_error>
+#include <thread>
 
 namespace ramus {
 
@@ -521,6 +527,62 @@ private:
 
 namespace {
 
+// Builds every knot's patch into its own slot, on options.threads threads (0: one per hardware
+// thread) taking knots in small chunks: the result does not depend on the thread count or on
+// which thread built what. Returns per knot whether a construction fitted (build_knot threw
+// nothing); out-of-memory and cancellation are rethrown on the calling thread.
+std::vector<char> build_patches(std::vector<BuiltPatch>& inputs, const knot::KnotOptions& knot_options,
+                                const MeshOptions& options) {
+    std::vector<char> ok(inputs.size(), 0);
+    std::atomic<std::size_t> next_chunk{0};
+    std::atomic<bool> stop{false};
+    constexpr std::size_t chunk = 16;
+    auto work = [&](std::exception_ptr& failure) {
+        try {
+            for (;;) {
+                const std::size_t first = next_chunk.fetch_add(chunk, std::memory_order_relaxed);
+                if (first >= inputs.size() || stop.load(std::memory_order_relaxed)) return;
+                if (options.control.cancelled()) throw CancelledError();
+                for (std::size_t k = first; k < std::min(first + chunk, inputs.size()); ++k) {
+                    BuiltPatch& built = inputs[k];
+                    try {
+                        built.patch = knot::build_knot(built.centre, built.branches, knot_options,
+                                                       built.free_points);
+                        ok[k] = 1;
+                    } catch (const std::invalid_argument&) {
+                    } catch (const std::runtime_error&) {
+                    }
+                }
+            }
+        } catch (...) {
+            failure = std::current_exception();
+            stop.store(true, std::memory_order_relaxed);
+        }
+    };
+    unsigned threads = options.threads > 0 ? static_cast<unsigned>(options.threads)
+                                           : std::max(1u, std::thread::hardware_concurrency());
+    // Threads only pay off with a few chunks each.
+    threads = static_cast<unsigned>(
+        std::clamp<std::size_t>(inputs.size() / (4 * chunk), 1, threads));
+    std::vector<std::exception_ptr> failures(threads);
+    {
+        std::vector<std::thread> helpers;
+        helpers.reserve(threads - 1);
+        try {
+            for (unsigned t = 1; t < threads; ++t)
+                helpers.emplace_back(work, std::ref(failures[t]));
+        } catch (const std::system_error&) {
+            // No more threads to be had: the ones started and this one do the work.
+        }
+        work(failures[0]);
+        for (std::thread& helper : helpers)
+            helper.join();
+    }
+    for (const std::exception_ptr& failure : failures)
+        if (failure) std::rethrow_exception(failure);
+    return ok;
+}
+
 Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
     MeshStats stats;
     const std::size_t node_count = skeleton.size();
@@ -942,11 +1004,15 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
             const double excursion_need = glm::length(excursion(far_end, axis)) / band_clearance;
             return std::max(0.45 * length, band_clearance * length - excursion_need);
         };
+        // Every knot's input is read before any ring moves, so the patches are independent of each
+        // other and of the order they are built in (each branch's budget is its share of the
+        // segment as it was drawn).
+        std::vector<BuiltPatch> inputs(knots.size());
         for (std::size_t k = 0; k < knots.size(); ++k) {
             if ((k & 255) == 0 && options.control.cancelled()) throw CancelledError();
             const Knot& knot = knots[k];
             const Ring& parent = rings[static_cast<std::size_t>(knot.parent_ring)];
-            BuiltPatch built;
+            BuiltPatch& built = inputs[k];
             built.centre = parent.center;
             built.knot = k;
             knot::KnotBranch back;
@@ -1000,10 +1066,12 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                 built.free_points.push_back(end + tip_cap_height * radius[t] * axis);
                 built.free_point_node.push_back(tip);
             }
-            try {
-                built.patch =
-                    knot::build_knot(built.centre, built.branches, knot_options, built.free_points);
-            } catch (const std::exception&) {
+        }
+        const std::vector<char> built_ok = build_patches(inputs, knot_options, options);
+        for (std::size_t k = 0; k < knots.size(); ++k) {
+            const Knot& knot = knots[k];
+            BuiltPatch& built = inputs[k];
+            if (!built_ok[k]) {
                 if (knot.child_count == 0) {
                     // Wrapped tips whose hull does not fit: the knot's ring is capped as a tip
                     // (the twigs are lost, the surface stays closed).

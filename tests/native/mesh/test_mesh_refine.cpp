@@ -464,3 +464,31 @@ INSTANTIATE_TEST_SUITE_P(Abop, RefinedGrammarTrees, ::testing::ValuesIn(grammar_
 
 } // namespace
 } // namespace ramus::test
+namespace ramus::test {
+namespace {
+
+// The knot patches are built on several threads into fixed slots: the mesh must not depend on the
+// thread count (the stochastic tree has knots of every kind, including wrapped tips).
+TEST(MeshRefine, ThreadCountDoesNotChangeTheMesh) {
+    const std::string species = std::string(RAMUS_TEST_DATA) + "/../../addon/ramus/species/";
+    for (const char* id : {"abop_2_6a.l", "stochastic_tree.l"}) {
+        const Grammar grammar = Grammar::parse(read_file(species + id), id);
+        GrowOptions options;
+        options.derive.steps = 10;
+        options.threads = 1;
+        const Tree one = grow(grammar, options);
+        ASSERT_GT(one.stats.knots, 256u) << id; // enough knots for every thread to get chunks
+        for (int threads : {2, 3, 8}) {
+            options.threads = threads;
+            const Tree many = grow(grammar, options);
+            EXPECT_EQ(many.mesh.positions, one.mesh.positions) << id << " threads " << threads;
+            EXPECT_EQ(many.mesh.triangles, one.mesh.triangles) << id << " threads " << threads;
+            EXPECT_EQ(many.mesh.node, one.mesh.node) << id << " threads " << threads;
+            EXPECT_EQ(many.stats.knots_sweep, one.stats.knots_sweep) << id;
+            EXPECT_EQ(many.stats.knots_hull, one.stats.knots_hull) << id;
+        }
+    }
+}
+
+} // namespace
+} // namespace ramus::test

@@ -24,7 +24,23 @@ struct Triangle {
     std::array<std::int64_t, 3> id;
     dvec3 lo, hi;
     dvec3 normal{0.0}; // unit, zero for a degenerate triangle
+    // Unit vectors in the triangle's plane, square to edge (p[e], p[e+1]), pointing inwards.
+    std::array<dvec3, 3> edge_normal{};
 };
+
+Triangle make_triangle(const dvec3& a, const dvec3& b, const dvec3& c, std::int64_t ia,
+                       std::int64_t ib, std::int64_t ic) {
+    Triangle t{{a, b, c}, {ia, ib, ic}, glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))};
+    const dvec3 normal = glm::cross(b - a, c - a);
+    const double length = glm::length(normal);
+    if (!(length > 0.0) || !std::isfinite(length)) return t;
+    t.normal = normal / length;
+    for (std::size_t e = 0; e < 3; ++e) {
+        const dvec3 edge = t.p[(e + 1) % 3] - t.p[e];
+        t.edge_normal[e] = glm::cross(t.normal, edge) / glm::length(edge);
+    }
+    return t;
+}
 
 // Signed distance of x from the plane of t (t.normal non-zero).
 double plane_distance(const Triangle& t, const dvec3& x) {
@@ -48,29 +64,22 @@ bool strictly_one_side(const Triangle& t, const Triangle& other, std::span<const
     return above == n || below == n;
 }
 
-bool segment_hits_triangle(const dvec3& p, const dvec3& q, const std::array<dvec3, 3>& t,
-                           double tolerance) {
-    const dvec3 normal = glm::cross(t[1] - t[0], t[2] - t[0]);
-    const double area2 = glm::length(normal);
-    if (!(area2 > 0.0)) return true; // degenerate: refuse
-    const dvec3 n = normal / area2;
-    const double dp = glm::dot(n, p - t[0]), dq = glm::dot(n, q - t[0]);
+bool segment_hits_triangle(const dvec3& p, const dvec3& q, const Triangle& t, double tolerance) {
+    const dvec3& n = t.normal;
+    if (n == dvec3(0.0)) return true; // degenerate: refuse
+    const double dp = glm::dot(n, p - t.p[0]), dq = glm::dot(n, q - t.p[0]);
     if ((dp > tolerance && dq > tolerance) || (dp < -tolerance && dq < -tolerance)) return false;
     auto inside = [&](const dvec3& x) {
-        for (int e = 0; e < 3; ++e) {
-            const dvec3& a = t[static_cast<std::size_t>(e)];
-            const dvec3& b = t[static_cast<std::size_t>((e + 1) % 3)];
-            const dvec3 edge = b - a;
-            if (glm::dot(glm::cross(edge, x - a), n) / glm::length(edge) < -tolerance) return false;
-        }
+        for (std::size_t e = 0; e < 3; ++e)
+            if (glm::dot(x - t.p[e], t.edge_normal[e]) < -tolerance) return false;
         return true;
     };
     if (std::abs(dp) <= tolerance && std::abs(dq) <= tolerance) {
         if (inside(p) || inside(q)) return true;
         const dvec3 d = q - p;
-        for (int e = 0; e < 3; ++e) {
-            const dvec3& a = t[static_cast<std::size_t>(e)];
-            const dvec3 f = t[static_cast<std::size_t>((e + 1) % 3)] - a;
+        for (std::size_t e = 0; e < 3; ++e) {
+            const dvec3& a = t.p[e];
+            const dvec3 f = t.p[(e + 1) % 3] - a;
             const double denom = glm::dot(glm::cross(d, f), n);
             if (std::abs(denom) < 1e-300) continue;
             const double s = glm::dot(glm::cross(a - p, f), n) / denom;
@@ -86,10 +95,10 @@ bool segment_hits_triangle(const dvec3& p, const dvec3& q, const std::array<dvec
 bool disjoint_pair_intersects(const Triangle& a, const Triangle& b, double tolerance) {
     for (int e = 0; e < 3; ++e) {
         if (segment_hits_triangle(a.p[static_cast<std::size_t>(e)],
-                                  a.p[static_cast<std::size_t>((e + 1) % 3)], b.p, tolerance))
+                                  a.p[static_cast<std::size_t>((e + 1) % 3)], b, tolerance))
             return true;
         if (segment_hits_triangle(b.p[static_cast<std::size_t>(e)],
-                                  b.p[static_cast<std::size_t>((e + 1) % 3)], a.p, tolerance))
+                                  b.p[static_cast<std::size_t>((e + 1) % 3)], a, tolerance))
             return true;
     }
     return false;
@@ -104,16 +113,18 @@ bool in_cone(const dvec3& t, const dvec3& u1, const dvec3& u2, const dvec3& n) {
            glm::dot(glm::cross(tu, glm::normalize(u2)), n) > angle_tolerance;
 }
 
-// Triangles (v, a1, a2) and (v, b1, b2) meeting only at v: do they overlap beyond v?
-bool vertex_pair_intersects(const dvec3& v, const dvec3& a1, const dvec3& a2, const dvec3& b1,
-                            const dvec3& b2, double tolerance) {
+// Triangles ta = (v, a1, a2) and tb = (v, b1, b2) (vertices in their own cyclic order) meeting
+// only at v: do they overlap beyond v?
+bool vertex_pair_intersects(const Triangle& ta, const Triangle& tb, const dvec3& v,
+                            const dvec3& a1, const dvec3& a2, const dvec3& b1, const dvec3& b2,
+                            double tolerance) {
     const dvec3 na = glm::normalize(glm::cross(a1 - v, a2 - v));
     const dvec3 nb = glm::normalize(glm::cross(b1 - v, b2 - v));
     const dvec3 line = glm::cross(na, nb);
     if (glm::length(line) > 1e-9) {
         // The opposite edges may pierce the other triangle...
-        if (segment_hits_triangle(a1, a2, {v, b1, b2}, tolerance) ||
-            segment_hits_triangle(b1, b2, {v, a1, a2}, tolerance))
+        if (segment_hits_triangle(a1, a2, tb, tolerance) ||
+            segment_hits_triangle(b1, b2, ta, tolerance))
             return true;
         // ...or both triangles contain the same direction along their planes' common line.
         const dvec3 l = glm::normalize(line);
@@ -197,7 +208,7 @@ bool pair_intersects(const Triangle& a, const Triangle& b, double tolerance,
         if (match[static_cast<std::size_t>(i)] >= 0) ia = i;
     const int jb = match[static_cast<std::size_t>(ia)];
     const dvec3& v = a.p[static_cast<std::size_t>(ia)];
-    return vertex_pair_intersects(v, a.p[static_cast<std::size_t>((ia + 1) % 3)],
+    return vertex_pair_intersects(a, b, v, a.p[static_cast<std::size_t>((ia + 1) % 3)],
                                   a.p[static_cast<std::size_t>((ia + 2) % 3)],
                                   b.p[static_cast<std::size_t>((jb + 1) % 3)],
                                   b.p[static_cast<std::size_t>((jb + 2) % 3)], tolerance);
@@ -213,72 +224,72 @@ bool pair_intersects(const Triangle& a, const Triangle& b, double tolerance,
 // overlap, so no pair in the star does. A star that is not one fan, that folds, or that needs a
 // tolerance to decide keeps its pair tests.
 std::vector<char> certify_stars(std::span<const Triangle> triangles, std::int64_t vertex_count) {
+    // The corners of each vertex (flat, grouped by vertex): the wedge of a corner runs from the
+    // triangle's next vertex to its previous one (counter-clockwise seen from outside).
+    struct Corner {
+        std::int64_t from, to;
+        const Triangle* triangle;
+        std::size_t at; // the corner's index in the triangle
+    };
     std::vector<std::int32_t> first(static_cast<std::size_t>(vertex_count) + 1, 0);
     for (const Triangle& t : triangles)
         for (std::int64_t id : t.id)
             ++first[static_cast<std::size_t>(id) + 1];
     for (std::size_t v = 1; v < first.size(); ++v)
         first[v] += first[v - 1];
-    std::vector<std::int32_t> corner(first.back()); // triangle * 3 + corner at the vertex
+    std::vector<Corner> corners(static_cast<std::size_t>(first.back()));
     {
         std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
-        for (std::size_t t = 0; t < triangles.size(); ++t)
+        for (const Triangle& t : triangles)
             for (std::size_t c = 0; c < 3; ++c)
-                corner[static_cast<std::size_t>(
-                    fill[static_cast<std::size_t>(triangles[t].id[c])]++)] =
-                    static_cast<std::int32_t>(t * 3 + c);
+                corners[static_cast<std::size_t>(fill[static_cast<std::size_t>(t.id[c])]++)] = {
+                    t.id[(c + 1) % 3], t.id[(c + 2) % 3], &t, c};
     }
     constexpr double margin = 1e-9;
     constexpr std::size_t largest_star = 64;
-    std::array<std::int32_t, largest_star> order{};
+    std::array<const Corner*, largest_star> order{};
     std::vector<char> certified(static_cast<std::size_t>(vertex_count), 0);
     for (std::size_t v = 0; v < certified.size(); ++v) {
-        const std::span<const std::int32_t> star(corner.data() + first[v],
-                                                 static_cast<std::size_t>(first[v + 1] - first[v]));
+        const std::span<const Corner> star(corners.data() + first[v],
+                                           static_cast<std::size_t>(first[v + 1] - first[v]));
         if (star.size() < 2 || star.size() > largest_star) continue;
-        auto triangle = [&](std::int32_t c) -> const Triangle& {
-            return triangles[static_cast<std::size_t>(c / 3)];
-        };
-        // The corner's wedge runs from its next vertex to its previous one (counter-clockwise).
-        auto from = [&](std::int32_t c) { return triangle(c).id[static_cast<std::size_t>((c % 3 + 1) % 3)]; };
-        auto to = [&](std::int32_t c) { return triangle(c).id[static_cast<std::size_t>((c % 3 + 2) % 3)]; };
         // Chain the wedges: the one starting where no other ends opens the fan; none: closed.
         std::size_t start = 0;
         int openings = 0;
         for (std::size_t i = 0; i < star.size(); ++i) {
             int ends_here = 0;
-            for (std::size_t j = 0; j < star.size(); ++j)
-                ends_here += to(star[j]) == from(star[i]) ? 1 : 0;
+            for (const Corner& other : star)
+                ends_here += other.to == star[i].from ? 1 : 0;
             if (ends_here > 1) openings = 2; // an edge used twice the same way: not one fan
             if (ends_here == 0) start = i, ++openings;
         }
         if (openings > 1) continue;
         const bool closed = openings == 0;
         std::size_t length = 0;
-        for (std::int32_t c = star[start]; length < star.size();) {
+        for (const Corner* c = &star[start]; length < star.size();) {
             order[length++] = c;
-            std::size_t next = star.size();
-            for (std::size_t j = 0; j < star.size(); ++j)
-                if (from(star[j]) == to(c)) next = j;
-            if (next == star.size() || star[next] == star[start]) break;
-            c = star[next];
+            const Corner* next = nullptr;
+            for (const Corner& other : star)
+                if (other.from == c->to) next = &other;
+            if (next == nullptr || next == &star[start]) break;
+            c = next;
         }
-        if (length != star.size() || (closed && (length < 3 || from(order[0]) != to(order[length - 1]))))
+        if (length != star.size() ||
+            (closed && (length < 3 || order[0]->from != order[length - 1]->to)))
             continue;
         dvec3 mean(0.0);
         for (std::size_t i = 0; i < length; ++i)
-            mean += triangle(order[i]).normal;
+            mean += order[i]->triangle->normal;
         const double mean_length = glm::length(mean);
         if (!(mean_length > margin)) continue;
         const dvec3 n = mean / mean_length;
         bool fan = true;
         for (std::size_t i = 0; i < length && fan; ++i)
-            fan = glm::dot(triangle(order[i]).normal, n) > margin;
+            fan = glm::dot(order[i]->triangle->normal, n) > margin;
         if (!fan) continue;
-        const dvec3& apex = triangle(order[0]).p[static_cast<std::size_t>(order[0] % 3)];
-        auto direction = [&](std::int32_t c, int step) {
-            const dvec3 d =
-                triangle(c).p[static_cast<std::size_t>((c % 3 + step) % 3)] - apex;
+        const dvec3& apex = order[0]->triangle->p[order[0]->at];
+        auto direction = [&](const Corner& c, std::size_t step) {
+            const dvec3 d = c.triangle->p[(c.at + step) % 3] - apex;
             const dvec3 flat = d - glm::dot(d, n) * n;
             const double l = glm::length(flat);
             return l > 0.0 ? flat / l : dvec3(0.0);
@@ -286,11 +297,11 @@ std::vector<char> certify_stars(std::span<const Triangle> triangles, std::int64_
         // The wedges advance counter-clockwise from the first wedge's start ray; they wind
         // around v at most once unless a later wedge reaches that ray again (the closed fan's
         // last wedge ends on it by construction).
-        const dvec3 ray = direction(order[0], 1);
+        const dvec3 ray = direction(*order[0], 1);
         if (ray == dvec3(0.0)) continue;
         const std::size_t last = closed ? length - 1 : length;
         for (std::size_t i = 1; i < last && fan; ++i) {
-            const dvec3 u = direction(order[i], 1), w = direction(order[i], 2);
+            const dvec3 u = direction(*order[i], 1), w = direction(*order[i], 2);
             const bool reaches = glm::dot(glm::cross(u, ray), n) > -margin &&
                                  glm::dot(glm::cross(ray, w), n) > -margin;
             fan = u != dvec3(0.0) && w != dvec3(0.0) && !reaches;
@@ -318,15 +329,7 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
     };
     std::vector<Triangle> triangles;
     auto add = [&](const dvec3& a, const dvec3& b, const dvec3& c, std::int64_t ia, std::int64_t ib,
-                   std::int64_t ic) {
-        const dvec3 normal = glm::cross(b - a, c - a);
-        const double length = glm::length(normal);
-        triangles.push_back({{a, b, c},
-                             {ia, ib, ic},
-                             glm::min(a, glm::min(b, c)),
-                             glm::max(a, glm::max(b, c)),
-                             length > 0.0 && std::isfinite(length) ? normal / length : dvec3(0.0)});
-    };
+                   std::int64_t ic) { triangles.push_back(make_triangle(a, b, c, ia, ib, ic)); };
     for (const auto& f : patch.triangles)
         add(patch_vertex(centre, branches, patch, f[0]),
             patch_vertex(centre, branches, patch, f[1]),

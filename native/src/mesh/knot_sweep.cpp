@@ -114,10 +114,15 @@ public:
         return {VertexRef::interior_ring, static_cast<std::int32_t>(out_.interior.size() - 1)};
     }
 
+    // A pseudo-angle of p about the kernel in [0, full_turn): the "diamond angle", which grows
+    // with the true angle (so it orders and compares the same) and needs no atan2.
+    static constexpr double full_turn = 4.0;
     double angle(const dvec3& p, const dvec3& kernel) const {
         const dvec3 q = p - kernel;
-        const double a = std::atan2(glm::dot(q, axis_y_), glm::dot(q, axis_x_));
-        return a < 0.0 ? a + two_pi : a;
+        const double x = glm::dot(q, axis_x_), y = glm::dot(q, axis_y_);
+        if (x == 0.0 && y == 0.0) return 0.0;
+        if (y >= 0.0) return x >= 0.0 ? y / (x + y) : 1.0 - x / (y - x);
+        return x < 0.0 ? 2.0 - y / (-x - y) : 3.0 + x / (x - y);
     }
 
     // Depth of x inside the polygon of child ch's samples at height h (the inscribed polygon the
@@ -296,8 +301,8 @@ public:
         const std::size_t na = A.size(), nb = B.size();
         std::size_t i = 0, j = 0;
         while (i < na || j < nb) {
-            const double ta = i + 1 < na ? aa[i + 1] : aa[0] + two_pi;
-            const double tb = j + 1 < nb ? bb[j + 1] : bb[0] + two_pi;
+            const double ta = i + 1 < na ? aa[i + 1] : aa[0] + full_turn;
+            const double tb = j + 1 < nb ? bb[j + 1] : bb[0] + full_turn;
             if (j >= nb || (i < na && ta <= tb)) {
                 emit(*A[i % na], *A[(i + 1) % na], *B[j % nb]);
                 ++i;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ramus {
 
@@ -22,6 +23,8 @@ MeshQuality mesh_quality(const Mesh& mesh) {
     };
     constexpr double degrees = 57.295779513082320876798;
     std::size_t under_10 = 0;
+    constexpr double tan_10_deg = 0.17632698070846497;
+    double tan_min = std::numeric_limits<double>::infinity();
     for (std::size_t t = 0; t < count; ++t) {
         const glm::dvec3 p[3] = {point(mesh.triangles[3 * t]), point(mesh.triangles[3 * t + 1]),
                                  point(mesh.triangles[3 * t + 2])};
@@ -31,17 +34,23 @@ MeshQuality mesh_quality(const Mesh& mesh) {
             ++quality.degenerate;
             ++under_10;
             quality.min_angle_deg = 0.0;
+            tan_min = 0.0;
             continue;
         }
-        double smallest = 180.0;
-        for (int k = 0; k < 3; ++k) {
-            const glm::dvec3 u = p[(k + 1) % 3] - p[k], v = p[(k + 2) % 3] - p[k];
+        // The smallest angle is opposite the shortest edge; it is under 10 degrees when
+        // |u x v| < tan(10) u.v, and its value (atan2) is only needed when it may be a new
+        // minimum.
+        const double l0 = glm::dot(p[2] - p[1], p[2] - p[1]), l1 = glm::dot(p[0] - p[2], p[0] - p[2]),
+                     l2 = glm::dot(p[1] - p[0], p[1] - p[0]);
+        const int k = l0 <= l1 && l0 <= l2 ? 0 : (l1 <= l2 ? 1 : 2);
+        const glm::dvec3 u = p[(k + 1) % 3] - p[k], v = p[(k + 2) % 3] - p[k];
+        const double cross = glm::length(glm::cross(u, v)), dot = glm::dot(u, v);
+        if (cross < tan_10_deg * dot) ++under_10;
+        if (cross < tan_min * dot) {
             // atan2 of |u x v| and u.v is accurate for tiny angles, unlike acos.
-            const double angle = std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
-            smallest = std::min(smallest, angle * degrees);
+            quality.min_angle_deg = std::atan2(cross, dot) * degrees;
+            tan_min = cross / dot;
         }
-        quality.min_angle_deg = std::min(quality.min_angle_deg, smallest);
-        if (smallest < 10.0) ++under_10;
     }
     quality.share_under_10_deg = static_cast<double>(under_10) / static_cast<double>(count);
     return quality;

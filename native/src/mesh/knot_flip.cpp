@@ -62,6 +62,12 @@ bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branc
     for (std::size_t f = 0; f < faces.size(); ++f)
         for (std::size_t k = 0; k < 3; ++k)
             position[f][k] = patch_vertex(centre, branches, patch, faces[f][k]);
+    // Only patches with a poor triangle are worth the second local check the flips cost (most
+    // patches leave here, before any edge is indexed).
+    double worst = 10.0;
+    for (const auto& p : position)
+        worst = std::min(worst, smallest_angle(p[0], p[1], p[2]));
+    if (!(worst < worth_flipping_below)) return false;
     // Directed edge (u -> v) -> face * 3 + corner of u.
     std::unordered_map<std::uint64_t, std::uint32_t> edge_face;
     edge_face.reserve(faces.size() * 4);
@@ -80,11 +86,6 @@ bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branc
     for (std::size_t f = 0; f < faces.size(); ++f)
         index_edges(f, true);
 
-    // Only patches with a poor triangle are worth the second local check the flips cost.
-    double worst = 10.0;
-    for (const auto& p : position)
-        worst = std::min(worst, smallest_angle(p[0], p[1], p[2]));
-    if (!(worst < worth_flipping_below)) return false;
     const std::vector<std::array<VertexRef, 3>> original = faces;
     bool flipped_any = false;
     // Each flip raises the pair's minimum angle strictly, so passes terminate; the cap only

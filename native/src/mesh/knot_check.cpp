@@ -315,40 +315,53 @@ std::vector<char> certify_stars(std::span<const Triangle> triangles, std::int64_
 
 bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
                            const KnotPatch& patch, bool certify_vertex_stars) {
-    // Vertex ids: ring vertices first (ring by ring), then interior, then the tube bands' rings.
-    std::vector<std::int64_t> ring_first(branches.size());
+    // Vertex ids: ring vertices first (ring by ring), then interior, then the outer rings of the
+    // tube bands; every position is computed once.
+    std::vector<std::int64_t> ring_first(branches.size()), outer_first(branches.size());
     std::int64_t next = 0;
     for (std::size_t b = 0; b < branches.size(); ++b)
         ring_first[b] = next, next += branches[b].vertices;
     const std::int64_t interior_first = next;
     next += static_cast<std::int64_t>(patch.interior.size());
+    for (std::size_t b = 0; b < branches.size(); ++b)
+        outer_first[b] = next, next += branches[b].vertices;
+    std::vector<dvec3> point(static_cast<std::size_t>(next));
+    for (std::size_t b = 0; b < branches.size(); ++b) {
+        const double t0 = patch.ring_offset[b];
+        const double t1 = t0 + branches[b].radius * patch.radius_scale;
+        for (int k = 0; k < branches[b].vertices; ++k) {
+            point[static_cast<std::size_t>(ring_first[b] + k)] =
+                ring_vertex(centre, branches[b], t0, patch.radius_scale, k);
+            point[static_cast<std::size_t>(outer_first[b] + k)] =
+                ring_vertex(centre, branches[b], t1, patch.radius_scale, k);
+        }
+    }
+    std::copy(patch.interior.begin(), patch.interior.end(),
+              point.begin() + static_cast<std::ptrdiff_t>(interior_first));
     auto id_of = [&](VertexRef v) {
         return v.ring == VertexRef::interior_ring
                    ? interior_first + v.index
                    : ring_first[static_cast<std::size_t>(v.ring)] + v.index;
     };
     std::vector<Triangle> triangles;
-    auto add = [&](const dvec3& a, const dvec3& b, const dvec3& c, std::int64_t ia, std::int64_t ib,
-                   std::int64_t ic) { triangles.push_back(make_triangle(a, b, c, ia, ib, ic)); };
+    std::size_t band_triangles = 0;
+    for (const KnotBranch& branch : branches)
+        band_triangles += 2 * static_cast<std::size_t>(branch.vertices);
+    triangles.reserve(patch.triangles.size() + band_triangles);
+    auto add = [&](std::int64_t ia, std::int64_t ib, std::int64_t ic) {
+        triangles.push_back(make_triangle(point[static_cast<std::size_t>(ia)],
+                                          point[static_cast<std::size_t>(ib)],
+                                          point[static_cast<std::size_t>(ic)], ia, ib, ic));
+    };
     for (const auto& f : patch.triangles)
-        add(patch_vertex(centre, branches, patch, f[0]),
-            patch_vertex(centre, branches, patch, f[1]),
-            patch_vertex(centre, branches, patch, f[2]), id_of(f[0]), id_of(f[1]), id_of(f[2]));
+        add(id_of(f[0]), id_of(f[1]), id_of(f[2]));
     // The first band of every tube, one radius long.
     for (std::size_t b = 0; b < branches.size(); ++b) {
         const int n = branches[b].vertices;
-        const double t0 = patch.ring_offset[b];
-        const double t1 = t0 + branches[b].radius * patch.radius_scale;
-        const std::int64_t outer = next;
-        next += n;
         for (int k = 0; k < n; ++k) {
             const int k1 = (k + 1) % n;
-            const dvec3 a0 = ring_vertex(centre, branches[b], t0, patch.radius_scale, k);
-            const dvec3 a1 = ring_vertex(centre, branches[b], t0, patch.radius_scale, k1);
-            const dvec3 b0 = ring_vertex(centre, branches[b], t1, patch.radius_scale, k);
-            const dvec3 b1 = ring_vertex(centre, branches[b], t1, patch.radius_scale, k1);
-            add(a0, a1, b0, ring_first[b] + k, ring_first[b] + k1, outer + k);
-            add(b0, a1, b1, outer + k, ring_first[b] + k1, outer + k1);
+            add(ring_first[b] + k, ring_first[b] + k1, outer_first[b] + k);
+            add(outer_first[b] + k, ring_first[b] + k1, outer_first[b] + k1);
         }
     }
     const std::vector<char> star_is_fan =

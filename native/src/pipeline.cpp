@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <future>
+#include <system_error>
 
 namespace ramus {
 
@@ -40,8 +42,21 @@ Tree grow(const Grammar& grammar, const GrowOptions& options) {
     mesh_options.interval = options.interval;
     mesh_options.threads = options.threads;
     MeshStats mesh_stats;
+    // The collision report only reads the skeleton: it runs beside the mesher (whose sequential
+    // parts leave a core free) unless one thread was asked for.
+    std::future<std::size_t> collisions;
+    if (options.threads != 1) {
+        try {
+            collisions = std::async(std::launch::async, [&skeleton = tree.skeleton] {
+                return find_collisions(skeleton).count();
+            });
+        } catch (const std::system_error&) {
+            // No thread to be had: the report runs after the mesh.
+        }
+    }
     tree.mesh = mesh_direct(tree.skeleton, mesh_options, &mesh_stats);
-    tree.stats.collisions = find_collisions(tree.skeleton).count();
+    tree.stats.collisions =
+        collisions.valid() ? collisions.get() : find_collisions(tree.skeleton).count();
     const MeshQuality quality = mesh_quality(tree.mesh);
     tree.stats.ms.refine = mesh_stats.refine_ms;
     tree.stats.ms.mesh = milliseconds_since(start) - mesh_stats.refine_ms;

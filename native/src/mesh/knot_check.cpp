@@ -92,7 +92,30 @@ bool segment_hits_triangle(const dvec3& p, const dvec3& q, const Triangle& t, do
     return inside(p + s * (q - p));
 }
 
+// Two triangles in one plane (within the tolerance) are apart exactly when one of their six edge
+// lines has the other triangle wholly outside (separating axes of convex polygons).
+bool coplanar_pair_intersects(const Triangle& a, const Triangle& b, double tolerance) {
+    auto separates = [tolerance](const Triangle& t, const Triangle& other) {
+        for (std::size_t e = 0; e < 3; ++e) {
+            bool all_outside = true;
+            for (const dvec3& x : other.p)
+                all_outside = all_outside && glm::dot(x - t.p[e], t.edge_normal[e]) < -tolerance;
+            if (all_outside) return true;
+        }
+        return false;
+    };
+    return !separates(a, b) && !separates(b, a);
+}
+
 bool disjoint_pair_intersects(const Triangle& a, const Triangle& b, double tolerance) {
+    if (a.normal != dvec3(0.0) && b.normal != dvec3(0.0)) {
+        bool coplanar = true;
+        for (const dvec3& x : b.p)
+            coplanar = coplanar && std::abs(plane_distance(a, x)) <= tolerance;
+        for (const dvec3& x : a.p)
+            coplanar = coplanar && std::abs(plane_distance(b, x)) <= tolerance;
+        if (coplanar) return coplanar_pair_intersects(a, b, tolerance);
+    }
     for (int e = 0; e < 3; ++e) {
         if (segment_hits_triangle(a.p[static_cast<std::size_t>(e)],
                                   a.p[static_cast<std::size_t>((e + 1) % 3)], b, tolerance))

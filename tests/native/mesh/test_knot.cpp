@@ -344,3 +344,32 @@ TEST(Knot, LocalCheckStarsAgreeWithPairTests) {
 
 } // namespace
 } // namespace ramus::test
+namespace ramus::test {
+namespace {
+
+// Two triangles of a patch in one plane that share no vertex (the sweep makes many: its strips
+// along a child's cylinder are planar): overlapping, nested, touching and apart.
+TEST(Knot, LocalCheckJudgesCoplanarTriangles) {
+    const std::vector<KnotBranch> branches = {branch({0, 0, -1}, 0.1, 5, 0.0),
+                                              branch({0, 0, 1}, 0.1, 5, 0.0)};
+    auto judge_pair = [&](const dvec3& shift, double size) {
+        KnotPatch patch;
+        patch.ring_offset = {0.2, 0.2};
+        const dvec3 far(50.0, 0.0, 0.0); // away from the rings and their bands
+        patch.interior = {far, far + dvec3(1, 0, 0), far + dvec3(0, 1, 0), far + shift,
+                          far + shift + dvec3(size, 0, 0), far + shift + dvec3(0, size, 0)};
+        const auto v = [](int i) { return knot::VertexRef{knot::VertexRef::interior_ring, i}; };
+        patch.triangles = {{v(0), v(1), v(2)}, {v(3), v(4), v(5)}};
+        return knot::patch_self_intersects(dvec3(0.0), branches, patch);
+    };
+    EXPECT_TRUE(judge_pair({0.2, 0.2, 0.0}, 1.0));   // overlapping
+    EXPECT_TRUE(judge_pair({0.1, 0.1, 0.0}, 0.2));   // one inside the other
+    EXPECT_TRUE(judge_pair({-0.5, 0.25, 0.0}, 1.0)); // edges crossing
+    EXPECT_TRUE(judge_pair({1.0, 0.0, 0.0}, 1.0));   // touching at a corner counts
+    EXPECT_FALSE(judge_pair({1.01, 0.0, 0.0}, 1.0)); // apart along x
+    EXPECT_FALSE(judge_pair({0.6, 0.6, 0.0}, 1.0));  // apart across the hypotenuse
+    EXPECT_FALSE(judge_pair({0.0, 0.0, 0.01}, 1.0)); // parallel planes, not coplanar
+}
+
+} // namespace
+} // namespace ramus::test

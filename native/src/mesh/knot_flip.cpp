@@ -8,6 +8,7 @@
 // it. Moving no vertex keeps every ring vertex shared bit for bit with the tubes and keeps the
 // fidelity figures as they were; the flips only choose better diagonals.
 #include "mesh/knot.hpp"
+#include "mesh/triangle_angle.hpp"
 
 #include <glm/geometric.hpp>
 
@@ -64,10 +65,11 @@ bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branc
             position[f][k] = patch_vertex(centre, branches, patch, faces[f][k]);
     // Only patches with a poor triangle are worth the second local check the flips cost (most
     // patches leave here, before any edge is indexed).
-    double worst = 10.0;
-    for (const auto& p : position)
-        worst = std::min(worst, smallest_angle(p[0], p[1], p[2]));
-    if (!(worst < worth_flipping_below)) return false;
+    const double tan_worth_flipping = std::tan(worth_flipping_below);
+    if (std::none_of(position.begin(), position.end(), [&](const std::array<dvec3, 3>& p) {
+            return mesh_detail::smallest_corner(p[0], p[1], p[2]).below(tan_worth_flipping);
+        }))
+        return false;
     // Directed edge (u -> v) -> face * 3 + corner of u.
     std::unordered_map<std::uint64_t, std::uint32_t> edge_face;
     edge_face.reserve(faces.size() * 4);

@@ -2,6 +2,8 @@
 // triangles under 10 degrees, degenerate triangles).
 #include "ramus/mesh.hpp"
 
+#include "mesh/triangle_angle.hpp"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -37,19 +39,14 @@ MeshQuality mesh_quality(const Mesh& mesh) {
             tan_min = 0.0;
             continue;
         }
-        // The smallest angle is opposite the shortest edge; it is under 10 degrees when
-        // |u x v| < tan(10) u.v, and its value (atan2) is only needed when it may be a new
-        // minimum.
-        const double l0 = glm::dot(p[2] - p[1], p[2] - p[1]), l1 = glm::dot(p[0] - p[2], p[0] - p[2]),
-                     l2 = glm::dot(p[1] - p[0], p[1] - p[0]);
-        const int k = l0 <= l1 && l0 <= l2 ? 0 : (l1 <= l2 ? 1 : 2);
-        const glm::dvec3 u = p[(k + 1) % 3] - p[k], v = p[(k + 2) % 3] - p[k];
-        const double cross = glm::length(glm::cross(u, v)), dot = glm::dot(u, v);
-        if (cross < tan_10_deg * dot) ++under_10;
-        if (cross < tan_min * dot) {
+        // Under 10 degrees when its tangent is; its value (atan2) is only needed when it may be a
+        // new minimum.
+        const mesh_detail::SmallestCorner corner = mesh_detail::smallest_corner(p[0], p[1], p[2]);
+        if (corner.below(tan_10_deg)) ++under_10;
+        if (corner.below(tan_min)) {
             // atan2 of |u x v| and u.v is accurate for tiny angles, unlike acos.
-            quality.min_angle_deg = std::atan2(cross, dot) * degrees;
-            tan_min = cross / dot;
+            quality.min_angle_deg = std::atan2(corner.cross, corner.dot) * degrees;
+            tan_min = corner.cross / corner.dot;
         }
     }
     quality.share_under_10_deg = static_cast<double>(under_10) / static_cast<double>(count);

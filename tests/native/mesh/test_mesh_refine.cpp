@@ -13,6 +13,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +24,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace ramus::test {
 namespace {
@@ -488,6 +491,33 @@ TEST(MeshRefine, ThreadCountDoesNotChangeTheMesh) {
             EXPECT_EQ(many.stats.knots_hull, one.stats.knots_hull) << id;
         }
     }
+}
+
+} // namespace
+} // namespace ramus::test
+namespace ramus::test {
+namespace {
+
+// Cancelling while the patch threads run: grow() throws CancelledError on the calling thread (the
+// workers stop taking knots; nothing is left running or half-written).
+TEST(MeshRefine, CancelWhileBuildingPatches) {
+    const std::string species = std::string(RAMUS_TEST_DATA) + "/../../addon/ramus/species/";
+    const Grammar grammar = Grammar::parse(read_file(species + "abop_2_6a.l"), "abop_2_6a.l");
+    std::atomic<bool> cancel{false};
+    GrowOptions options;
+    options.derive.steps = 15; // seconds of refinement: the flag comes long before the end
+    options.threads = 2;
+    options.derive.control.cancel = &cancel;
+    std::thread canceller([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        cancel = true;
+    });
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_THROW((void)grow(grammar, options), CancelledError);
+    canceller.join();
+    std::printf("[ cancel ] grow stopped %.0f ms after it started\n",
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                    .count());
 }
 
 } // namespace

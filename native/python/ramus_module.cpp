@@ -694,10 +694,12 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
                                      "progress",
                                      "filename",
                                      "edges",
+                                     "threads",
                                      nullptr};
     const char* text = nullptr;
     Py_ssize_t length = 0;
     int edges = 0;
+    int threads = 0;
     int resolution = 8;
     int refine = 1;
     PyObject* interval = Py_None;
@@ -706,11 +708,11 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
     const char* filename = "<grammar>";
     RawCommon raw;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwargs, "s#|$OOipOOOOOOOOOOOsp:grow", const_cast<char**>(keywords), &text,
+            args, kwargs, "s#|$OOipOOOOOOOOOOOspi:grow", const_cast<char**>(keywords), &text,
             &length, &raw.steps, &raw.seed, &resolution, &refine, &interval, &width_scale,
             &raw.max_modules, &raw.max_parameters, &raw.max_steps, &raw.max_expression_depth,
             &raw.max_branch_depth, &raw.max_nodes, &max_triangles, &raw.cancel, &raw.progress,
-            &filename, &edges))
+            &filename, &edges, &threads))
         return nullptr;
 
     CommonArgs common;
@@ -718,6 +720,10 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
         return nullptr;
     if (resolution < 3 || resolution > 4096) {
         PyErr_SetString(PyExc_ValueError, "resolution must be between 3 and 4096");
+        return nullptr;
+    }
+    if (threads < 0 || threads > 1024) {
+        PyErr_SetString(PyExc_ValueError, "threads must be between 0 (one per core) and 1024");
         return nullptr;
     }
     ramus::GrowOptions options;
@@ -728,6 +734,7 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
         return nullptr;
     options.resolution = resolution;
     options.refine = refine != 0;
+    options.threads = threads;
     if (interval_value) options.interval = *interval_value;
     if (common.max_nodes) options.max_nodes = *common.max_nodes;
 
@@ -914,14 +921,15 @@ PyMethodDef module_methods[] = {
      "     width_scale=None, max_modules=None, max_parameters=None, max_steps=None,\n"
      "     max_expression_depth=None, max_branch_depth=None, max_nodes=None,\n"
      "     max_triangles=None, cancel=None,\n"
-     "     progress=None, filename='<grammar>', edges=False)\n--\n\n"
+     "     progress=None, filename='<grammar>', edges=False, threads=0)\n--\n\n"
      "Grows one tree from cpfg grammar text. Returns a dict: positions (array 'f', x y z per\n"
      "vertex), triangles (array 'i', 3 vertex indices each), radius/distance (array 'f') and\n"
      "branch_order (array 'i') per vertex, instances (dict of arrays), stats (dict), warnings\n"
      "(list of str), steps, seed, modules. None keeps the grammar's or the core's default.\n"
      "edges=True adds edges (array 'i', 2 vertex indices each, lower first), corner_edges\n"
      "(array 'i', the edge of corner c of triangle t, from vertex 3t+c to 3t+(c+1)%3) and\n"
-     "edge_count, so Blender can skip update(calc_edges=True).\n"
+     "edge_count, so Blender can skip update(calc_edges=True). threads: threads building the\n"
+     "knot patches (0: one per core); the mesh is the same for every count.\n"
      "Raises GrammarError, LimitError, CancelledError, ValueError, MemoryError."},
     {"skeleton", as_cfunction(skeleton), METH_VARARGS | METH_KEYWORDS,
      "skeleton(grammar, *, steps=None, seed=None, width_scale=None, max_modules=None, ...,\n"

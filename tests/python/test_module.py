@@ -112,6 +112,16 @@ class ModuleTest(unittest.TestCase):
                             _ramus.derive(STOCHASTIC, steps=3, seed=12))
         self.assertNotEqual(a["positions"].tobytes(), c["positions"].tobytes())
 
+    def test_threads_do_not_change_the_mesh(self):
+        # Enough knots for several threads (the core gives each at least 64).
+        one = _ramus.grow(PLANT, steps=7, threads=1)
+        self.assertGreater(one["stats"]["knots"], 3 * 64)
+        for threads in (0, 2, 5):
+            with self.subTest(threads=threads):
+                many = _ramus.grow(PLANT, steps=7, threads=threads)
+                self.assertEqual(many["positions"].tobytes(), one["positions"].tobytes())
+                self.assertEqual(many["triangles"].tobytes(), one["triangles"].tobytes())
+
     def test_edges(self):
         # edges=True numbers the edges of the closed mesh: each corner's edge joins its two
         # vertices, every edge is used by exactly two corners, the numbering is deterministic.
@@ -210,7 +220,8 @@ class ModuleTest(unittest.TestCase):
             _ramus.derive(PLANT, 3)  # options are keyword-only
         for kwargs, exc in [(dict(resolution=2), ValueError), (dict(width_scale=0), ValueError),
                             (dict(width_scale=float("nan")), ValueError),
-                            (dict(interval=-1.0), ValueError), (dict(interval="a"), TypeError)]:
+                            (dict(interval=-1.0), ValueError), (dict(interval="a"), TypeError),
+                            (dict(threads=-1), ValueError), (dict(threads=1.5), TypeError)]:
             with self.subTest(kwargs=kwargs):
                 with self.assertRaises(exc):
                     _ramus.grow(PLANT, steps=1, **kwargs)

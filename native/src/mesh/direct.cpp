@@ -661,9 +661,32 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                 if (kids.size() < 2) break;
                 // Two children leaving in one direction: the shorter is a stretch of the longer,
                 // whose remainder continues from it (no knot can separate collinear tubes).
+                // Children ending at one point (made siblings by these moves or a skip, so step 2
+                // did not see them) are twins as in step 2: moving one onto the other would give
+                // it a segment of length zero, whose direction is NaN.
                 bool changed = false;
                 for (std::size_t p = 0; p < kids.size() && !changed; ++p)
                     for (std::size_t q = p + 1; q < kids.size() && !changed; ++q) {
+                        if (glm::distance(skeleton.position[static_cast<std::size_t>(kids[p])],
+                                          skeleton.position[static_cast<std::size_t>(kids[q])]) <=
+                            merge_length) {
+                            const std::size_t later = kids[p] < kids[q] ? q : p;
+                            const auto twin = static_cast<std::size_t>(kids[later]);
+                            const NodeId into = kids[later == p ? q : p];
+                            const auto keep = static_cast<std::size_t>(into);
+                            representative[twin] = into;
+                            kept_parent[twin] = no_node;
+                            radius[keep] = std::max(radius[keep], radius[twin]);
+                            for (const NodeId g : kids_of[twin]) {
+                                kept_parent[static_cast<std::size_t>(g)] = into;
+                                kids_of[keep].push_back(g);
+                            }
+                            kids_of[twin].clear();
+                            kids.erase(kids.begin() + static_cast<std::ptrdiff_t>(later));
+                            ++stats.merged_duplicates;
+                            changed = true;
+                            continue;
+                        }
                         if (glm::dot(unit(b, kids[p]), unit(b, kids[q])) < collinear_cos) continue;
                         const auto lp =
                             glm::distance(skeleton.position[static_cast<std::size_t>(kids[p])],
@@ -699,6 +722,12 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                     const NodeId next = kids_of[c].front();
                     const double length = glm::distance(skeleton.position[c], skeleton.position[b]);
                     if (!(0.8 * length < need[k + 1])) continue;
+                    // Skipping must gain room: a branch folding back towards its knot keeps its
+                    // first segment (the knot narrows), since `next` would get a shorter one, or
+                    // none at all where the branch returns to the knot.
+                    if (!(glm::distance(skeleton.position[static_cast<std::size_t>(next)],
+                                        skeleton.position[b]) > length))
+                        continue;
                     if (glm::dot(unit(b, kids[k]), unit(b, next)) < absorb_max_turn_cos) continue;
                     // `next` takes c's place among b's children; c's node gets no ring.
                     kept_parent[static_cast<std::size_t>(next)] = static_cast<NodeId>(b);

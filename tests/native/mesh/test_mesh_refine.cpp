@@ -375,6 +375,87 @@ TEST(MeshRefine, StressTreesMeetTheContract) {
     EXPECT_EQ(unexcused, 0);
 }
 
+// A knot child whose branch folds back onto the knot (found by fuzzing:
+// tests/data/fuzz/mesh/fold_back_to_knot_nan_refined.l) and collinear siblings whose stretches end
+// at one point. The knot's clean-up (skip ahead, collinear siblings) re-parents nodes; it used to
+// give such a node a zero-length segment from its new parent, whose direction became NaN, and the
+// whole tree fell back to the direct method. Each tree must now be refined, finite and valid. A
+// returning segment lies inside its knot and its own first segment whatever the mesh does (a
+// U-turn, docs/algorithm.md), so only pairs away from it must be clean.
+TEST(MeshRefine, BranchesFoldingBackOntoTheirKnotAreRefined) {
+    struct Case {
+        std::string name;
+        Skeleton skeleton;
+        NodeId returning = no_node; // the segment that comes back into the knot
+    };
+    std::vector<Case> cases;
+    const double r = 0.2;
+    // The fuzz input reduced: a root knot whose upward child returns to the root in one step.
+    {
+        SkeletonBuilder b;
+        const NodeId root = b.root({0, 0, 0}, 0.5);
+        b.step(root, direction(45, 0), 1.0, 0.5);
+        const NodeId back = b.to(b.step(root, {0, 0, 1}, 1.0, 0.5), {0, 0, 0}, 0.5);
+        cases.push_back({"fold back onto the root knot", b.done(), back});
+    }
+    // The same at an inner knot, with the child upright and tilted by 25 degrees, returning to
+    // the knot, to within the merge length of it, and to a point short of it (the branch's chord
+    // shorter than its first segment of 0.2).
+    for (const double tilt : {0.0, 25.0})
+        for (const auto& [length, to] :
+             {std::pair{0.2, "to the knot"}, std::pair{0.2 - 1e-7, "within the merge length"},
+              std::pair{0.15, "short of the knot"}}) {
+            SkeletonBuilder b;
+            const NodeId root = b.root({0, 0, 0}, r);
+            const NodeId knot = b.step(root, {0, 0, 1}, 2.0, r);
+            b.step(knot, direction(45, 0), 1.0, r);
+            const dvec3 d = direction(tilt, 180);
+            const NodeId back = b.step(b.step(knot, d, 0.2, r), -d, length, r);
+            cases.push_back({"fold back tilt " + std::to_string(static_cast<int>(tilt)) + " " + to,
+                             b.done(), back});
+        }
+    // Collinear siblings: a short stretch that goes on, and a long one ending where it ends.
+    {
+        SkeletonBuilder b;
+        const NodeId root = b.root({0, 0, 0}, r);
+        const NodeId knot = b.step(root, {0, 0, 1}, 2.0, r);
+        b.step(knot, direction(45, 0), 1.0, r);
+        b.step(b.step(knot, {0, 0, 1}, 0.5, r), {0, 0, 1}, 1.0, r);
+        b.step(knot, {0, 0, 1}, 1.5, r);
+        cases.push_back({"collinear stretches ending together", b.done()});
+    }
+    for (const Case& c : cases)
+        for (const int resolution : {3, 6, 10}) {
+            const std::string name = c.name + " res " + std::to_string(resolution);
+            MeshOptions options;
+            options.refine = true;
+            options.resolution = resolution;
+            MeshStats stats;
+            const Mesh mesh = mesh_direct(c.skeleton, options, &stats);
+            EXPECT_EQ(stats.refine_fallbacks, 0u) << name;
+            EXPECT_EQ(stats.knots_sweep + stats.knots_hull, stats.knots) << name;
+            const Verdict v = judge(c.skeleton, mesh);
+            EXPECT_TRUE(v.contract) << name << ": " << v.summary;
+            if (c.returning == no_node) {
+                EXPECT_EQ(stats.merged_duplicates, 1u) << name; // the stretches' ends
+                EXPECT_EQ(v.unexcused_pairs, 0) << name << ": " << v.summary;
+                continue;
+            }
+            EXPECT_EQ(stats.absorbed_nodes, 0u) << name; // skipping would gain no room
+            auto touches_returning = [&](std::size_t face) {
+                for (int k = 0; k < 3; ++k)
+                    if (mesh.node[static_cast<std::size_t>(mesh.triangles[3 * face + k])] ==
+                        c.returning)
+                        return true;
+                return false;
+            };
+            long elsewhere = 0;
+            for (const auto& [f, g] : check_mesh(mesh.positions, mesh.triangles).intersecting_faces)
+                elsewhere += touches_returning(f) || touches_returning(g) ? 0 : 1;
+            EXPECT_EQ(elsewhere, 0) << name << ": " << v.summary;
+        }
+}
+
 // --- ABOP trees through grow() ------------------------------------------------------------------
 
 std::string read_file(const std::string& path) {

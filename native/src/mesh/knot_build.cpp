@@ -50,9 +50,12 @@ void validate(std::span<const KnotBranch> branches, std::span<const dvec3> free_
             throw std::invalid_argument("build_knot: rings need at least 3 vertices");
         if (!(b.max_offset > 0.0))
             throw std::invalid_argument("build_knot: max_offset must be positive");
-        if (std::abs(glm::length(b.axis) - 1.0) > 1e-9 || std::abs(glm::dot(b.axis, b.e1)) > 1e-9 ||
-            std::abs(glm::dot(b.axis, b.e2)) > 1e-9 || std::abs(glm::dot(b.e1, b.e2)) > 1e-9 ||
-            glm::dot(glm::cross(b.e1, b.e2), b.axis) < 0.999999)
+        // Written as "not within tolerance" so that a NaN frame is refused too.
+        if (!(std::abs(glm::length(b.axis) - 1.0) <= 1e-9) ||
+            !(std::abs(glm::dot(b.axis, b.e1)) <= 1e-9) ||
+            !(std::abs(glm::dot(b.axis, b.e2)) <= 1e-9) ||
+            !(std::abs(glm::dot(b.e1, b.e2)) <= 1e-9) ||
+            !(glm::dot(glm::cross(b.e1, b.e2), b.axis) >= 0.999999))
             throw std::invalid_argument(
                 "build_knot: ring frame must be orthonormal with e1 x e2 = axis");
     }

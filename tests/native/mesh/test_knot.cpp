@@ -308,6 +308,14 @@ TEST(Knot, RejectsMalformedBranches) {
     EXPECT_THROW(knot::build_knot(dvec3(0.0), branches), std::invalid_argument);
     branches.back() = branch({0, 0, 1}, 0.0, 8, 0.0);
     EXPECT_THROW(knot::build_knot(dvec3(0.0), branches), std::invalid_argument);
+    // A NaN frame (the axis of a zero-length segment) fails every comparison, so it must be
+    // refused explicitly rather than pass as orthonormal.
+    branches.back() = branch({0, 0, 1}, 0.2, 8, 0.0);
+    branches.back().axis = dvec3(std::nan(""));
+    EXPECT_THROW(knot::build_knot(dvec3(0.0), branches), std::invalid_argument);
+    branches.back() = branch({0, 0, 1}, 0.2, 8, 0.0);
+    branches.back().e1 = dvec3(std::nan(""));
+    EXPECT_THROW(knot::build_knot(dvec3(0.0), branches), std::invalid_argument);
 }
 
 } // namespace

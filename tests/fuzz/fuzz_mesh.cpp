@@ -1,5 +1,6 @@
-// The whole pipeline from text to mesh (direct or refined knots) with small limits. Beyond not crashing, the mesh must
-// satisfy the invariants any caller relies on: indices in range and finite coordinates.
+// The whole pipeline from text to mesh (direct or refined knots) with small limits. Beyond not
+// crashing, the mesh must satisfy the invariants any caller relies on: indices in range and finite
+// coordinates, and a refined mesh must not have needed the direct-method fallback.
 #include "fuzz_limits.hpp"
 #include "ramus/mesh.hpp"
 #include "ramus/turtle.hpp"
@@ -28,7 +29,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         mesh_options.resolution = resolution;
         mesh_options.refine = refine;
         mesh_options.max_triangles = 60'000;
-        const auto mesh = ramus::mesh_direct(skeleton, mesh_options);
+        ramus::MeshStats stats;
+        const auto mesh = ramus::mesh_direct(skeleton, mesh_options, &stats);
+        // The direct-method fallback is a safety net: a refined mesh that needed it is a bug.
+        if (stats.refine_fallbacks != 0) std::abort();
         const auto vertices = static_cast<std::int64_t>(mesh.vertex_count());
         for (float c : mesh.positions)
             if (!std::isfinite(c)) std::abort();

@@ -13,6 +13,7 @@
 #include <string>
 #include <sys/wait.h>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
 extern char** environ;
@@ -21,6 +22,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A file name of this test process's own (several checkouts may run the suite at once).
+fs::path temp_file(const std::string& name) {
+    return fs::temp_directory_path() / ("ramus_interrupt_" + std::to_string(getpid()) + "_" + name);
+}
+
 struct Interrupted {
     int status = -1;
     std::string err;
@@ -28,7 +34,7 @@ struct Interrupted {
 
 // Starts the CLI, lets it work for `delay`, sends SIGINT and waits for it.
 Interrupted interrupt_after(std::vector<std::string> args, std::chrono::milliseconds delay) {
-    const fs::path err_path = fs::temp_directory_path() / ("ramus_interrupt_" + args[0] + ".err");
+    const fs::path err_path = temp_file(args[0] + ".err");
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
@@ -58,24 +64,27 @@ Interrupted interrupt_after(std::vector<std::string> args, std::chrono::millisec
 
 // A grammar whose derivation and mesh take many seconds (3^13 segments), far past the delay.
 std::string heavy_grammar() {
-    const fs::path p = fs::temp_directory_path() / "ramus_interrupt_heavy.l";
+    const fs::path p = temp_file("heavy.l");
     std::ofstream(p) << "derivation length: 13\naxiom: F\nF --> F[+F]F\nendlsystem\n";
     return p.string();
 }
 
 TEST(CliInterrupt, MeshStopsWithStatus130) {
+    const std::string grammar = heavy_grammar();
     const auto r = interrupt_after(
-        {"mesh", heavy_grammar(), "--max-triangles", "1000000000", "-o", "/dev/null.ply"},
+        {"mesh", grammar, "--max-triangles", "1000000000", "-o", "/dev/null.ply"},
         std::chrono::milliseconds(400));
+    fs::remove(grammar);
     EXPECT_EQ(r.status, 130) << r.err;
     EXPECT_NE(r.err.find("interrupted"), std::string::npos) << r.err;
 }
 
 TEST(CliInterrupt, DeriveStopsWithStatus130) {
-    const fs::path p = fs::temp_directory_path() / "ramus_interrupt_long.l";
+    const fs::path p = temp_file("long.l");
     // Many steps over a word of constant size: long, but within every limit.
     std::ofstream(p) << "derivation length: 90000\naxiom: A\nA --> [+(1)FA]\nendlsystem\n";
     const auto r = interrupt_after({"derive", p.string()}, std::chrono::milliseconds(400));
+    fs::remove(p);
     EXPECT_EQ(r.status, 130) << r.err;
 }
 

@@ -33,6 +33,12 @@ constexpr double fold_cos = -0.5;
 // Ring excursions along a segment may use at most this share of the segment's length, so that the
 // two contours of a band never cross inside the tube (JUNCTIONS.md §1) and keep some clearance.
 constexpr double band_clearance = 0.9;
+// A band longer than this many of its shortest ring edges is split by extra rings: its triangles
+// join a ring edge to a vertex of the far ring, so their smallest angle is about edge / length,
+// and 40 keeps it above 1.4 degrees (the contract's floor is 1; docs/algorithm.md, "Triangle
+// quality"). Capped per band: a ring at the radius floor could otherwise ask for millions.
+constexpr double max_band_aspect = 40.0;
+constexpr std::int64_t max_band_pieces = 1024;
 // Tip caps are cones of this height (relative to the tip ring's radius): a small dome.
 constexpr double tip_cap_height = 0.5;
 
@@ -1109,6 +1115,63 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                                                        static_cast<std::size_t>(knot->child_count)),
                          parent);
         parent.count = std::max(parent.count, static_cast<std::int32_t>(leaves));
+    }
+    // 5a. Long bands (thin tubes between far-apart rings, typically a knot ring and the end of the
+    //     segment) get extra rings, equally spaced. Each extra ring lies on the band's own ruling
+    //     lines, its centre, radius and excursion interpolated linearly between the two ends, so
+    //     every vertex lies on the straight segment between the end rings' vertices of its ruling:
+    //     the tube keeps its shape and each piece keeps the band's crossing clearance.
+    std::vector<double> cuts;
+    for (std::size_t b = 0, band_count = bands.size(); b < band_count; ++b) {
+        const Ring lower = rings[static_cast<std::size_t>(bands[b].lower)];
+        const Ring upper = rings[static_cast<std::size_t>(bands[b].upper)];
+        auto edge = [](const Ring& ring) {
+            return 2.0 * ring.radius * ring.scale * std::sin(0.5 * two_pi / ring.count);
+        };
+        const double length = glm::distance(lower.center, upper.center);
+        const double e_lower = edge(lower), e_upper = edge(upper);
+        if (!(length > max_band_aspect * std::min(e_lower, e_upper))) continue;
+        // Greedy cuts from the lower end: each piece at most max_band_aspect times the shorter
+        // ring edge at its two ends. Edges are interpolated linearly (an extra ring's own edge is
+        // at least that: it takes the smaller vertex count), so a taper is cut geometrically
+        // towards its thin end and needs few rings.
+        cuts.clear();
+        const double slope = e_upper - e_lower; // edge change over the whole band
+        for (double t = 0.0; cuts.size() + 1 < static_cast<std::size_t>(max_band_pieces);) {
+            const double e = e_lower + t * slope;
+            const double room = length - max_band_aspect * std::min(slope, 0.0);
+            t += max_band_aspect * e / room;
+            if (!(t < 1.0 - 1e-9)) break; // the rest fits
+            cuts.push_back(t);
+        }
+        if (cuts.empty()) continue;
+        const dvec3 axis = upper.axis;
+        const dvec3 ex_lower = lower.scale * excursion(lower, axis);
+        const dvec3 ex_upper = upper.scale * excursion(upper, axis);
+        const double r_lower = lower.radius * lower.scale, r_upper = upper.radius * upper.scale;
+        const std::int32_t top = bands[b].upper;
+        std::int32_t below = bands[b].lower;
+        for (const double t : cuts) {
+            Ring mid;
+            mid.center = lower.center + t * (upper.center - lower.center);
+            mid.axis = mid.out_axis = axis;
+            mid.e1 = upper.e1;
+            mid.e2 = upper.e2;
+            mid.radius = r_lower + t * (r_upper - r_lower);
+            mid.normal = glm::normalize(axis + (ex_lower + t * (ex_upper - ex_lower)) / mid.radius);
+            mid.count = std::min(lower.count, upper.count);
+            mid.node = upper.node;
+            const auto index = static_cast<std::int32_t>(rings.size());
+            rings.push_back(mid);
+            if (below == bands[b].lower) {
+                bands[b].upper = index;
+                rings[static_cast<std::size_t>(index)].in_band = static_cast<std::int32_t>(b);
+            } else {
+                add_band(below, index);
+            }
+            below = index;
+        }
+        add_band(below, top);
     }
     std::vector<dvec3> vertices;
     {

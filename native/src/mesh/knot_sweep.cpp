@@ -89,7 +89,8 @@ double separation_height(const Child& a, const Child& b, const dvec3& s) {
 struct Vertex {
     VertexRef ref;
     dvec3 p;         // relative to the knot centre
-    int child = -1;  // 0/1: a sample of that child's ellipse; -1: a crossing or a ring vertex
+    int child = -1;  // 0/1: a sample of that child's ellipse; -1: a crossing or a ring vertex;
+                     // -2: two crossings merged (merge_close_crossings)
     int sample = -1; // the sample's ruling index
 };
 
@@ -186,7 +187,9 @@ public:
     // The outline of the union of the two slice polygons at height h: vertices outside the other
     // polygon (minus those too close to a crossing, which would make slivers) and the exact
     // edge-edge crossings, ordered by angle around the kernel.
-    bool merged_level(double h, double drop_fraction, Level& level) {
+    // `last`: the level the split starts from keeps every crossing (the split fans from exactly
+    // two, which close in on each other just below the separation height).
+    bool merged_level(double h, double drop_fraction, bool last, Level& level) {
         level = Level{};
         std::vector<dvec3> poly[2];
         for (int i = 0; i < 2; ++i)
@@ -231,6 +234,8 @@ public:
         std::sort(vertices.begin(), vertices.end(), [&](const Vertex& a, const Vertex& b) {
             return angle(a.p, level.kernel) < angle(b.p, level.kernel);
         });
+        if (!last)
+            merge_close_crossings(vertices, level.kernel, drop_fraction * shortest_edge(h));
         if (vertices.size() < 3) return false;
         // Star-shaped, counter-clockwise, and the ellipse labels change exactly at crossings.
         for (std::size_t v = 0; v < vertices.size(); ++v) {
@@ -252,7 +257,7 @@ public:
         for (std::size_t u = 1; u <= vertices.size(); ++u) {
             const Vertex& v = vertices[(first_sample + u) % vertices.size()];
             if (v.child < 0) {
-                ++crossings_since;
+                crossings_since += v.child == -2 ? 2 : 1;
                 continue;
             }
             if ((v.child != last_child) != (crossings_since % 2 == 1)) return false;
@@ -262,6 +267,47 @@ public:
             v.ref = interior(v.p);
         level.vertices = std::move(vertices);
         return true;
+    }
+
+    // The shortest edge of the two sample polygons (they only translate with h).
+    double shortest_edge(double h) const {
+        double shortest = std::numeric_limits<double>::infinity();
+        for (const Child& ch : children_) {
+            dvec3 a = slice_point(ch, s_, 0.0, h);
+            for (int k = 1; k <= ch.n; ++k) {
+                const dvec3 b = slice_point(ch, s_, two_pi * k / ch.n, h);
+                shortest = std::min(shortest, glm::length(b - a));
+                a = b;
+            }
+        }
+        return shortest;
+    }
+
+    // Two crossings next to each other on the outline, closer than `closer_than`, cut off a bump
+    // of the other polygon too small to keep a sample (or, where the two polygons nearly
+    // coincide, a zigzag of crossings). Left apart, their tiny edge is fanned to the next level's
+    // vertices as needles (the knot slivers of Honda's tree); they are merged into one vertex at
+    // their midpoint, a double crossing (child -2: the ellipse label is the same on both sides),
+    // where the outline stays star-shaped around `kernel`.
+    void merge_close_crossings(std::vector<Vertex>& vertices, const dvec3& kernel,
+                               double closer_than) const {
+        auto turns = [&](const dvec3& a, const dvec3& b) {
+            return glm::dot(glm::cross(a - kernel, b - kernel), s_) > 0.0;
+        };
+        for (std::size_t v = 0; v < vertices.size() && vertices.size() > 3;) {
+            const std::size_t m = vertices.size(), w = (v + 1) % m;
+            const dvec3 mid = 0.5 * (vertices[v].p + vertices[w].p);
+            if (vertices[v].child != -1 || vertices[w].child != -1 ||
+                !(glm::length(vertices[w].p - vertices[v].p) < closer_than) ||
+                !turns(vertices[(v + m - 1) % m].p, mid) || !turns(mid, vertices[(v + 2) % m].p)) {
+                ++v;
+                continue;
+            }
+            vertices[v].p = mid;
+            vertices[v].child = -2;
+            vertices.erase(vertices.begin() + static_cast<std::ptrdiff_t>(w));
+            if (w < v) --v;
+        }
     }
 
     // Band between two counter-clockwise contours in parallel planes, merged by angle around each
@@ -472,7 +518,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     for (int j = 1; j <= steps; ++j) {
         const double h = (j == steps) ? h_top : spacing * j;
         Level level;
-        if (!sweep.merged_level(h, drop_fraction, level)) return false;
+        if (!sweep.merged_level(h, drop_fraction, j == steps, level)) return false;
         sweep.angular_band(lower, level);
         lower = std::move(level);
     }

@@ -90,6 +90,7 @@ struct KnotPatch {
     double separation_height = 0.0; // sweep: where the children's slices come apart
     bool fell_back = false;         // the sweep was tried and failed its checks
     bool smoothed = false;          // the angle-improving flips were kept
+    bool remeshed = false;          // refine_patch_angles added interior vertices
 };
 
 // The patch of the knot at `centre` joining `branches` (parent first, at least one child).
@@ -126,6 +127,13 @@ bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
 // check. Returns whether flips were kept.
 bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
                           KnotPatch& patch);
+
+// Where an angle under 1 degree is left after the flips: long interior edges split against a
+// size that grows away from the rings, new vertices relaxed along the surface, flips in between
+// (ring vertices and free points never move). Kept only when the smallest angle improves and the
+// local check passes. Returns whether the refined patch was kept.
+bool refine_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
+                         KnotPatch& patch);
 
 // Clearance offsets of the hull construction (JUNCTIONS.md §4) for radius scale 1. With free
 // points, every ring also lies beyond all of them (their distance along its axis from `centre`

@@ -80,7 +80,10 @@ KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
 KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                      const KnotOptions& options, std::span<const dvec3> free_points) {
     KnotPatch patch = build_patch(centre, branches, options, free_points);
-    if (options.improve_angles) patch.smoothed = improve_patch_angles(centre, branches, patch);
+    if (options.improve_angles) {
+        patch.smoothed = improve_patch_angles(centre, branches, patch);
+        patch.remeshed = refine_patch_angles(centre, branches, patch);
+    }
     return patch;
 }
 

@@ -1117,10 +1117,10 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         parent.count = std::max(parent.count, static_cast<std::int32_t>(leaves));
     }
     // 5a. Long bands (thin tubes between far-apart rings, typically a knot ring and the end of the
-    //     segment) get extra rings, equally spaced. Each extra ring lies on the band's own ruling
-    //     lines, its centre, radius and excursion interpolated linearly between the two ends, so
-    //     every vertex lies on the straight segment between the end rings' vertices of its ruling:
-    //     the tube keeps its shape and each piece keeps the band's crossing clearance.
+    //     segment) get extra rings, equally spaced (graded along a taper). Each lies on the band's
+    //     own ruling lines, its centre, radius and excursion interpolated linearly between the two
+    //     ends, so every vertex lies on the straight segment between the end rings' vertices of its
+    //     ruling: the tube keeps its shape and each piece keeps the band's crossing clearance.
     std::vector<double> cuts;
     for (std::size_t b = 0, band_count = bands.size(); b < band_count; ++b) {
         const Ring lower = rings[static_cast<std::size_t>(bands[b].lower)];
@@ -1131,19 +1131,33 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         const double length = glm::distance(lower.center, upper.center);
         const double e_lower = edge(lower), e_upper = edge(upper);
         if (!(length > max_band_aspect * std::min(e_lower, e_upper))) continue;
-        // Greedy cuts from the lower end: each piece at most max_band_aspect times the shorter
-        // ring edge at its two ends. Edges are interpolated linearly (an extra ring's own edge is
-        // at least that: it takes the smaller vertex count), so a taper is cut geometrically
-        // towards its thin end and needs few rings.
-        cuts.clear();
+        // Cuts from the lower end, each piece `aspect` times the shorter ring edge at its two
+        // ends. Edges are interpolated linearly (an extra ring's own edge is at least that: it
+        // takes the smaller vertex count), so a taper is cut geometrically towards its thin end
+        // and needs few rings. The piece count is the least that max_band_aspect allows; the
+        // aspect is then lowered (bisection) until the pieces end exactly at the far ring, so
+        // no short remainder is left (a short band between similar rings is a sliver too).
         const double slope = e_upper - e_lower; // edge change over the whole band
-        for (double t = 0.0; cuts.size() + 1 < static_cast<std::size_t>(max_band_pieces);) {
-            const double e = e_lower + t * slope;
-            const double room = length - max_band_aspect * std::min(slope, 0.0);
-            t += max_band_aspect * e / room;
-            if (!(t < 1.0 - 1e-9)) break; // the rest fits
-            cuts.push_back(t);
+        auto reach = [&](double aspect, std::int64_t steps, std::vector<double>* out) {
+            double t = 0.0;
+            for (std::int64_t k = 0; k < steps; ++k) {
+                t += aspect * (e_lower + t * slope) / (length - aspect * std::min(slope, 0.0));
+                if (out && k + 1 < steps) out->push_back(t);
+            }
+            return t;
+        };
+        std::int64_t pieces = 0;
+        for (double t = 0.0; t < 1.0 && pieces < max_band_pieces; ++pieces)
+            t += max_band_aspect * (e_lower + t * slope) /
+                 (length - max_band_aspect * std::min(slope, 0.0));
+        if (pieces < 2) continue;
+        double low = 0.0, high = max_band_aspect;
+        for (int it = 0; it < 60; ++it) {
+            const double mid = 0.5 * (low + high);
+            (reach(mid, pieces, nullptr) < 1.0 ? low : high) = mid;
         }
+        cuts.clear();
+        reach(high, pieces, &cuts);
         if (cuts.empty()) continue;
         const dvec3 axis = upper.axis;
         const dvec3 ex_lower = lower.scale * excursion(lower, axis);

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <string>
@@ -34,9 +35,57 @@ struct Verdict {
     long intersecting_pairs = 0;
     long unexcused_pairs = 0; // not between branches the collision report names
     double min_angle = 180.0;
+    double min_angle_away_from_tips = 180.0; // the contract's 1 degree floor applies to this
     double share_under_10 = 0.0;
     std::string summary;
 };
+
+// The smallest angle (degrees) of the mesh's triangles outside the tip caps, computed here from
+// the output alone. A tip's cap is the fan around its apex: of the vertices that carry a
+// childless node, the one farthest along the node's last segment (for a wrapped tip, the apex
+// point its knot's hull wraps).
+double min_angle_away_from_tips(const Skeleton& skeleton, const Mesh& mesh) {
+    const std::size_t nodes = skeleton.size(), vertices = mesh.vertex_count();
+    std::vector<char> has_child(nodes, 0);
+    for (std::size_t i = 0; i < nodes; ++i)
+        if (skeleton.parent[i] != no_node)
+            has_child[static_cast<std::size_t>(skeleton.parent[i])] = 1;
+    auto position = [&](std::size_t v) {
+        return dvec3(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+    };
+    std::vector<std::int64_t> apex(nodes, -1);
+    std::vector<double> farthest(nodes, -std::numeric_limits<double>::infinity());
+    for (std::size_t v = 0; v < vertices; ++v) {
+        const auto n = static_cast<std::size_t>(mesh.node[v]);
+        const NodeId parent = skeleton.parent[n];
+        if (has_child[n] || parent == no_node) continue;
+        const dvec3 along =
+            skeleton.position[n] - skeleton.position[static_cast<std::size_t>(parent)];
+        const double reach = glm::dot(position(v) - skeleton.position[n], along);
+        if (reach > farthest[n]) farthest[n] = reach, apex[n] = static_cast<std::int64_t>(v);
+    }
+    std::vector<char> is_apex(vertices, 0);
+    for (const std::int64_t v : apex)
+        if (v >= 0) is_apex[static_cast<std::size_t>(v)] = 1;
+    double smallest = 180.0;
+    for (std::size_t f = 0; f < mesh.triangle_count(); ++f) {
+        std::size_t corner[3];
+        bool tip = false;
+        for (int k = 0; k < 3; ++k) {
+            corner[k] = static_cast<std::size_t>(mesh.triangles[3 * f + k]);
+            tip = tip || is_apex[corner[k]];
+        }
+        if (tip) continue;
+        for (int k = 0; k < 3; ++k) {
+            const dvec3 p = position(corner[k]);
+            const dvec3 u = position(corner[(k + 1) % 3]) - p,
+                        w = position(corner[(k + 2) % 3]) - p;
+            smallest = std::min(
+                smallest, glm::degrees(std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w))));
+        }
+    }
+    return smallest;
+}
 
 // Nodes the mesher treats as one (its cleaning rules, docs/algorithm.md): a child ending where
 // its parent ends (zero length) or where an earlier sibling ends (a duplicated branch). The mesh
@@ -104,6 +153,7 @@ Verdict judge(const Skeleton& skeleton, const Mesh& mesh) {
     v.contract = check.contract_ok(skeleton.roots().size());
     v.intersecting_pairs = check.self_intersections;
     v.min_angle = check.min_angle_deg;
+    v.min_angle_away_from_tips = min_angle_away_from_tips(skeleton, mesh);
     v.share_under_10 = check.share_under_10_deg;
     v.summary = check.summary();
     if (check.intersecting_faces.empty()) return v;
@@ -311,7 +361,8 @@ std::vector<TreeCase> stress_trees() {
 TEST(MeshRefine, StressTreesMeetTheContract) {
     const int resolutions[] = {5, 6, 8, 10, 12, 16, 20, 24};
     const bool verbose = std::getenv("RAMUS_REFINE_VERBOSE") != nullptr;
-    int trees = 0, failures = 0;
+    int trees = 0, failures = 0, floor_failures = 0, under_floor = 0;
+    double min_away_from_tips = 180.0;
     long intersecting = 0, unexcused = 0;
     double min_angle = 180.0, worst_share = 0.0;
     std::vector<double> angles;
@@ -347,14 +398,24 @@ TEST(MeshRefine, StressTreesMeetTheContract) {
         failures += ok ? 0 : 1;
         EXPECT_TRUE(ok) << c.name << " res " << resolution << ": unexcused " << v.unexcused_pairs
                         << " " << v.summary;
+        // The 1 degree floor away from tips. Forks of 0.5 degrees are the named exception: where
+        // their children come apart, the split's bridge is as narrow against the level below as
+        // the fork angle (docs/algorithm.md, "Triangle quality"); they keep half a degree.
+        const bool half_degree_fork = c.name.rfind("fork 0.500000 ", 0) == 0;
+        const double floor = half_degree_fork ? 0.5 : 1.0;
+        floor_failures += v.min_angle_away_from_tips >= floor ? 0 : 1;
+        under_floor += v.min_angle_away_from_tips < 1.0 ? 1 : 0;
+        min_away_from_tips = std::min(min_away_from_tips, v.min_angle_away_from_tips);
+        EXPECT_GE(v.min_angle_away_from_tips, floor) << c.name << " res " << resolution;
         if (verbose)
-            std::printf(
-                "%-40s res %2d sweep %llu hull %llu direct %llu tris %zu pairs %ld "
-                "min %.2f fid %.2f/%.2f\n",
-                c.name.c_str(), resolution, static_cast<unsigned long long>(stats.knots_sweep),
-                static_cast<unsigned long long>(stats.knots_hull),
-                static_cast<unsigned long long>(stats.knots_direct), mesh.triangle_count(),
-                v.intersecting_pairs, v.min_angle, stats.fidelity_outside, stats.fidelity_inside);
+            std::printf("%-40s res %2d sweep %llu hull %llu direct %llu tris %zu pairs %ld "
+                        "min %.2f (away from tips %.2f) fid %.2f/%.2f\n",
+                        c.name.c_str(), resolution,
+                        static_cast<unsigned long long>(stats.knots_sweep),
+                        static_cast<unsigned long long>(stats.knots_hull),
+                        static_cast<unsigned long long>(stats.knots_direct), mesh.triangle_count(),
+                        v.intersecting_pairs, v.min_angle, v.min_angle_away_from_tips,
+                        stats.fidelity_outside, stats.fidelity_inside);
     }
     std::sort(angles.begin(), angles.end());
     const auto below = [&](double x) {
@@ -371,8 +432,12 @@ TEST(MeshRefine, StressTreesMeetTheContract) {
                 static_cast<unsigned long long>(total.knots_narrowed), intersecting, unexcused,
                 min_angle, angles.empty() ? 0.0 : angles[angles.size() / 2],
                 static_cast<long>(below(1.0)), static_cast<long>(below(0.1)), 100 * worst_share);
+    std::printf("[ refine grid ] away from tips: min angle %.3f deg, trees under 1 deg %d, under "
+                "their floor (1, half-degree forks 0.5) %d\n",
+                min_away_from_tips, under_floor, floor_failures);
     EXPECT_EQ(failures, 0);
     EXPECT_EQ(unexcused, 0);
+    EXPECT_EQ(floor_failures, 0);
 }
 
 // --- ABOP trees through grow() ------------------------------------------------------------------
@@ -413,6 +478,7 @@ TEST_P(RefinedGrammarTrees, MeetTheContract) {
     const Verdict v = judge(tree.skeleton, tree.mesh);
     EXPECT_TRUE(v.contract) << name << ": " << v.summary;
     EXPECT_EQ(v.unexcused_pairs, 0) << name << ": " << v.summary;
+    EXPECT_GE(v.min_angle_away_from_tips, 1.0) << name; // the contract's floor
     std::printf("[ refined tree ] %s steps %u res %d: %llu triangles, knots %llu (sweep %llu hull "
                 "%llu direct %llu narrowed %llu), %llu contours, %ld self-intersecting pairs "
                 "(%ld unexcused), %llu collisions, min angle %.2f deg, %.2f%% under 10 deg, "

@@ -225,8 +225,7 @@ bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, Knot
     for (std::size_t b = 0; b < branches.size(); ++b) {
         ring_first[b] = static_cast<std::int32_t>(w.p.size());
         for (int k = 0; k < branches[b].vertices; ++k) {
-            w.p.push_back(patch_vertex(centre, branches, patch,
-                                       {static_cast<std::int32_t>(b), k}));
+            w.p.push_back(patch_vertex(centre, branches, patch, {static_cast<std::int32_t>(b), k}));
             w.fixed.push_back(1);
         }
     }

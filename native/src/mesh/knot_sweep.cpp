@@ -234,8 +234,7 @@ public:
         std::sort(vertices.begin(), vertices.end(), [&](const Vertex& a, const Vertex& b) {
             return angle(a.p, level.kernel) < angle(b.p, level.kernel);
         });
-        if (!last)
-            merge_close_crossings(vertices, level.kernel, drop_fraction * shortest_edge(h));
+        if (!last) merge_close_crossings(vertices, level.kernel, drop_fraction * shortest_edge(h));
         if (vertices.size() < 3) return false;
         // Star-shaped, counter-clockwise, and the ellipse labels change exactly at crossings.
         for (std::size_t v = 0; v < vertices.size(); ++v) {

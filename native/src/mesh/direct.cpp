@@ -1122,7 +1122,10 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     //     ends, so every vertex lies on the straight segment between the end rings' vertices of its
     //     ruling: the tube keeps its shape and each piece keeps the band's crossing clearance.
     std::vector<double> cuts;
-    for (std::size_t b = 0, band_count = bands.size(); b < band_count; ++b) {
+    //     Refined meshes only: the direct method stays the paper's (its knots keep their
+    //     slivers, docs/algorithm.md "Triangle quality"), and its triangle counts are compared
+    //     with the paper's Table 1.
+    for (std::size_t b = 0, band_count = options.refine ? bands.size() : 0; b < band_count; ++b) {
         const Ring lower = rings[static_cast<std::size_t>(bands[b].lower)];
         const Ring upper = rings[static_cast<std::size_t>(bands[b].upper)];
         auto edge = [](const Ring& ring) {

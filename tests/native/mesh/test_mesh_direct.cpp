@@ -66,17 +66,12 @@ TEST(MeshDirect, ResolutionRuleThinsRingsBySquareRootOfRadius) {
         ++per_node[n];
     EXPECT_EQ(per_node[0], 12u + 1u); // ring + root fan centre
     EXPECT_EQ(per_node[1], 10u);      // round(12 * sqrt(0.64)) = round(9.6)
-    // The floor of half the resolution, + tip apex. The taper from 0.64 to 0.0001 is a long band
-    // for its thin end, so it gets a few extra rings (docs/algorithm.md, "Triangle quality"),
-    // spaced geometrically and of the thinner ring's size.
-    EXPECT_EQ((per_node[2] - 1) % 6, 0u);
-    EXPECT_LE(per_node[2], 3 * 6 + 1u);
+    EXPECT_EQ(per_node[2], 6u + 1u);  // the floor of half the resolution, + tip apex
     options.resolution = 5;
     std::size_t low[3] = {0, 0, 0};
     for (NodeId n : mesh_direct(s, options).node)
         ++low[n];
-    EXPECT_EQ((low[2] - 1) % 3, 0u); // ceil(5 / 2) = 3
-    EXPECT_LE(low[2], 3 * 3 + 1u);
+    EXPECT_EQ(low[2], 3u + 1u); // ceil(5 / 2) = 3
 }
 
 TEST(MeshDirect, BendsIncludingSharpOnesNeverCrossRings) {

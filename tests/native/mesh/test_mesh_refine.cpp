@@ -358,6 +358,45 @@ std::vector<TreeCase> stress_trees() {
     return cases;
 }
 
+// Thin twigs far longer than their ring edges (a fork of radius-0.01 children 3 long): the long
+// band from the knot's ring to the tip gets extra rings, which stay on the twig's cylinder, and
+// no triangle away from the tips is under 1 degree.
+TEST(MeshRefine, LongThinBandsGetExtraRingsOnTheirTube) {
+    SkeletonBuilder b;
+    const NodeId root = b.root({0, 0, 0}, 0.1);
+    const NodeId knot = b.to(root, {0, 0, 1}, 0.1);
+    const NodeId twigs[2] = {b.step(knot, direction(30.0, 0.0), 3.0, 0.01),
+                             b.step(knot, direction(30.0, 180.0), 3.0, 0.01)};
+    const Skeleton s = b.done();
+    MeshOptions options;
+    options.refine = true;
+    options.resolution = 8;
+    const Mesh mesh = mesh_direct(s, options);
+    const Verdict v = judge(s, mesh);
+    EXPECT_TRUE(v.contract) << v.summary;
+    EXPECT_EQ(v.intersecting_pairs, 0);
+    EXPECT_GE(v.min_angle_away_from_tips, 1.0);
+    for (const NodeId twig : twigs) {
+        const dvec3 from = s.position[static_cast<std::size_t>(knot)];
+        const dvec3 axis = glm::normalize(s.position[static_cast<std::size_t>(twig)] - from);
+        std::size_t on_tube = 0, off_tube = 0;
+        for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
+            if (mesh.node[i] != twig) continue;
+            const dvec3 p(mesh.positions[3 * i], mesh.positions[3 * i + 1],
+                          mesh.positions[3 * i + 2]);
+            const double along = glm::dot(p - from, axis);
+            const double off_axis = glm::length(p - from - along * axis);
+            // The tip's cap apex lies on the axis, beyond the twig's end.
+            if (along > 3.0 + 1e-4) continue;
+            (std::abs(off_axis - 0.01) < 1e-5 ? on_tube : off_tube) += 1;
+        }
+        EXPECT_EQ(off_tube, 0u);
+        // Ring edge 2 * 0.01 * sin(pi / 4) = 0.014 (ring size 4: half the resolution), so the
+        // 3-long band needs at least 3 / (40 * 0.014) = 5.3, i.e. 6 pieces: 5 extra rings.
+        EXPECT_GE(on_tube, 7u * 4u);
+    }
+}
+
 TEST(MeshRefine, StressTreesMeetTheContract) {
     const int resolutions[] = {5, 6, 8, 10, 12, 16, 20, 24};
     const bool verbose = std::getenv("RAMUS_REFINE_VERBOSE") != nullptr;

@@ -122,6 +122,10 @@ bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                      const KnotOptions& options, double radius_scale, KnotPatch& out,
                      std::span<const dvec3> free_points = {});
 
+// The smallest angle (radians) of the patch's triangles.
+double patch_min_angle(const dvec3& centre, std::span<const KnotBranch> branches,
+                       const KnotPatch& patch);
+
 // Edge flips inside the patch (never across a ring edge, no vertex moves) that raise the smaller
 // minimum angle of two nearly coplanar triangles; undone unless the flipped patch passes the local
 // check. Returns whether flips were kept.

@@ -80,7 +80,9 @@ KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
 KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                      const KnotOptions& options, std::span<const dvec3> free_points) {
     KnotPatch patch = build_patch(centre, branches, options, free_points);
-    if (options.improve_angles) {
+    // Only patches under the contract's 1 degree floor: both stages cost a local check.
+    if (options.improve_angles &&
+        patch_min_angle(centre, branches, patch) < 0.017453292519943295) {
         patch.smoothed = improve_patch_angles(centre, branches, patch);
         patch.remeshed = refine_patch_angles(centre, branches, patch);
     }

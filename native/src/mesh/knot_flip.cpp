@@ -45,6 +45,16 @@ dvec3 unit_normal(const dvec3& a, const dvec3& b, const dvec3& c) {
 
 } // namespace
 
+double patch_min_angle(const dvec3& centre, std::span<const KnotBranch> branches,
+                       const KnotPatch& patch) {
+    double worst = 10.0;
+    for (const auto& t : patch.triangles)
+        worst = std::min(worst, smallest_angle(patch_vertex(centre, branches, patch, t[0]),
+                                               patch_vertex(centre, branches, patch, t[1]),
+                                               patch_vertex(centre, branches, patch, t[2])));
+    return worst;
+}
+
 bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
                           KnotPatch& patch) {
     // Vertex ids: rings first, then interior vertices (as the local check numbers them).

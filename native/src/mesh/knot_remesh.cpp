@@ -357,8 +357,9 @@ bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, Knot
 
 bool refine_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
                          KnotPatch& patch) {
-    // Relaxed first; where that fails the local check, splits and flips alone.
-    return refine_once(centre, branches, patch, 3) || refine_once(centre, branches, patch, 0);
+    // Relaxed first, then less; where that fails the local check, splits and flips alone.
+    return refine_once(centre, branches, patch, 3) || refine_once(centre, branches, patch, 1) ||
+           refine_once(centre, branches, patch, 0);
 }
 
 } // namespace ramus::knot

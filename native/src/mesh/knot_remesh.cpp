@@ -217,9 +217,10 @@ void relax(Work& w, const Surface& surface, std::vector<std::int32_t>& hint, int
 namespace {
 
 // One refinement with `relaxation` smoothing iterations per round (0: splits and flips only,
-// which keep the surface exactly).
+// which keep the surface exactly); `move_built` lets the patch's own interior vertices move too
+// (otherwise only the new ones do).
 bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, KnotPatch& patch,
-                 int relaxation) {
+                 int relaxation, bool move_built) {
     Work w;
     std::vector<std::int32_t> ring_first(branches.size());
     for (std::size_t b = 0; b < branches.size(); ++b) {
@@ -232,7 +233,8 @@ bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, Knot
     const auto first_interior = static_cast<std::int32_t>(w.p.size());
     for (std::size_t i = 0; i < patch.interior.size(); ++i) {
         w.p.push_back(patch.interior[i]);
-        w.fixed.push_back(i < patch.interior_point.size() && patch.interior_point[i] >= 0);
+        w.fixed.push_back(!move_built ||
+                          (i < patch.interior_point.size() && patch.interior_point[i] >= 0));
     }
     auto id_of = [&](VertexRef v) {
         return v.ring == VertexRef::interior_ring
@@ -357,9 +359,12 @@ bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, Knot
 
 bool refine_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
                          KnotPatch& patch) {
-    // Relaxed first, then less; where that fails the local check, splits and flips alone.
-    return refine_once(centre, branches, patch, 3) || refine_once(centre, branches, patch, 1) ||
-           refine_once(centre, branches, patch, 0);
+    // Relaxed first, then less, then only the new vertices; where all fail the local check,
+    // splits and flips alone.
+    return refine_once(centre, branches, patch, 3, true) ||
+           refine_once(centre, branches, patch, 1, true) ||
+           refine_once(centre, branches, patch, 3, false) ||
+           refine_once(centre, branches, patch, 0, false);
 }
 
 } // namespace ramus::knot

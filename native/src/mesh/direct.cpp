@@ -189,6 +189,89 @@ void stitch_band(const Ring& lower, const Ring& upper, TriangleSink& sink) {
     }
 }
 
+// Long bands (thin tubes between far-apart rings, typically a knot's ring and the end of the
+// segment) get extra rings, equally spaced (graded along a taper), so that no piece is longer than
+// max_band_aspect of its shorter ring edge. Each extra ring lies on the band's own ruling lines,
+// its centre, radius and excursion interpolated linearly between the two ends, so every vertex
+// lies on the straight segment between the end rings' vertices of its ruling: the tube keeps its
+// shape and each piece keeps the band's crossing clearance. Extra rings are appended to `rings`
+// (ring indices stay valid) and chained by new bands.
+void split_long_bands(std::vector<Ring>& rings, std::vector<Band>& bands) {
+    auto add_band = [&](std::int32_t lower, std::int32_t upper) {
+        const auto index = static_cast<std::int32_t>(bands.size());
+        bands.push_back({lower, upper});
+        rings[static_cast<std::size_t>(lower)].out_band = index;
+        rings[static_cast<std::size_t>(upper)].in_band = index;
+        rings[static_cast<std::size_t>(lower)].out_axis =
+            rings[static_cast<std::size_t>(upper)].axis;
+    };
+    std::vector<double> cuts;
+    for (std::size_t b = 0, band_count = bands.size(); b < band_count; ++b) {
+        const Ring lower = rings[static_cast<std::size_t>(bands[b].lower)];
+        const Ring upper = rings[static_cast<std::size_t>(bands[b].upper)];
+        auto edge = [](const Ring& ring) {
+            return 2.0 * ring.radius * ring.scale * std::sin(0.5 * two_pi / ring.count);
+        };
+        const double length = glm::distance(lower.center, upper.center);
+        const double e_lower = edge(lower), e_upper = edge(upper);
+        if (!(length > max_band_aspect * std::min(e_lower, e_upper))) continue;
+        // Cuts from the lower end, each piece `aspect` times the shorter ring edge at its two
+        // ends. Edges are interpolated linearly (an extra ring's own edge is at least that: it
+        // takes the smaller vertex count), so a taper is cut geometrically towards its thin end
+        // and needs few rings. The piece count is the least that max_band_aspect allows; the
+        // aspect is then lowered (bisection) until the pieces end exactly at the far ring, so
+        // no short remainder is left (a short band between similar rings is a sliver too).
+        const double slope = e_upper - e_lower; // edge change over the whole band
+        auto reach = [&](double aspect, std::int64_t steps, std::vector<double>* out) {
+            double t = 0.0;
+            for (std::int64_t k = 0; k < steps; ++k) {
+                t += aspect * (e_lower + t * slope) / (length - aspect * std::min(slope, 0.0));
+                if (out && k + 1 < steps) out->push_back(t);
+            }
+            return t;
+        };
+        std::int64_t pieces = 0;
+        for (double t = 0.0; t < 1.0 && pieces < max_band_pieces; ++pieces)
+            t += max_band_aspect * (e_lower + t * slope) /
+                 (length - max_band_aspect * std::min(slope, 0.0));
+        if (pieces < 2) continue;
+        double low = 0.0, high = max_band_aspect;
+        for (int it = 0; it < 60; ++it) {
+            const double mid = 0.5 * (low + high);
+            (reach(mid, pieces, nullptr) < 1.0 ? low : high) = mid;
+        }
+        cuts.clear();
+        reach(high, pieces, &cuts);
+        const dvec3 axis = upper.axis;
+        const dvec3 ex_lower = lower.scale * excursion(lower, axis);
+        const dvec3 ex_upper = upper.scale * excursion(upper, axis);
+        const double r_lower = lower.radius * lower.scale, r_upper = upper.radius * upper.scale;
+        const std::int32_t top = bands[b].upper;
+        std::int32_t below = bands[b].lower;
+        for (const double t : cuts) {
+            Ring mid;
+            mid.center = lower.center + t * (upper.center - lower.center);
+            mid.axis = mid.out_axis = axis;
+            mid.e1 = upper.e1;
+            mid.e2 = upper.e2;
+            mid.radius = r_lower + t * (r_upper - r_lower);
+            mid.normal = glm::normalize(axis + (ex_lower + t * (ex_upper - ex_lower)) / mid.radius);
+            mid.count = std::min(lower.count, upper.count);
+            mid.node = upper.node;
+            const auto index = static_cast<std::int32_t>(rings.size());
+            rings.push_back(mid);
+            if (below == bands[b].lower) {
+                bands[b].upper = index; // the first piece keeps the band's index
+                rings[static_cast<std::size_t>(index)].in_band = static_cast<std::int32_t>(b);
+            } else {
+                add_band(below, index);
+            }
+            below = index;
+        }
+        add_band(below, top);
+    }
+}
+
 // The composite-contour stitch of one knot (Meyers, Skinner & Sloan 1992): the children's rings
 // are joined by bridges between nearest vertices along a minimum spanning tree, walked as one
 // closed contour in which each bridge appears once in each direction, and the parent ring is
@@ -1116,80 +1199,9 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                          parent);
         parent.count = std::max(parent.count, static_cast<std::int32_t>(leaves));
     }
-    // 5a. Long bands (thin tubes between far-apart rings, typically a knot ring and the end of the
-    //     segment) get extra rings, equally spaced (graded along a taper). Each lies on the band's
-    //     own ruling lines, its centre, radius and excursion interpolated linearly between the two
-    //     ends, so every vertex lies on the straight segment between the end rings' vertices of its
-    //     ruling: the tube keeps its shape and each piece keeps the band's crossing clearance.
-    std::vector<double> cuts;
-    //     Refined meshes only: the direct method stays the paper's (its knots keep their
-    //     slivers, docs/algorithm.md "Triangle quality"), and its triangle counts are compared
-    //     with the paper's Table 1.
-    for (std::size_t b = 0, band_count = options.refine ? bands.size() : 0; b < band_count; ++b) {
-        const Ring lower = rings[static_cast<std::size_t>(bands[b].lower)];
-        const Ring upper = rings[static_cast<std::size_t>(bands[b].upper)];
-        auto edge = [](const Ring& ring) {
-            return 2.0 * ring.radius * ring.scale * std::sin(0.5 * two_pi / ring.count);
-        };
-        const double length = glm::distance(lower.center, upper.center);
-        const double e_lower = edge(lower), e_upper = edge(upper);
-        if (!(length > max_band_aspect * std::min(e_lower, e_upper))) continue;
-        // Cuts from the lower end, each piece `aspect` times the shorter ring edge at its two
-        // ends. Edges are interpolated linearly (an extra ring's own edge is at least that: it
-        // takes the smaller vertex count), so a taper is cut geometrically towards its thin end
-        // and needs few rings. The piece count is the least that max_band_aspect allows; the
-        // aspect is then lowered (bisection) until the pieces end exactly at the far ring, so
-        // no short remainder is left (a short band between similar rings is a sliver too).
-        const double slope = e_upper - e_lower; // edge change over the whole band
-        auto reach = [&](double aspect, std::int64_t steps, std::vector<double>* out) {
-            double t = 0.0;
-            for (std::int64_t k = 0; k < steps; ++k) {
-                t += aspect * (e_lower + t * slope) / (length - aspect * std::min(slope, 0.0));
-                if (out && k + 1 < steps) out->push_back(t);
-            }
-            return t;
-        };
-        std::int64_t pieces = 0;
-        for (double t = 0.0; t < 1.0 && pieces < max_band_pieces; ++pieces)
-            t += max_band_aspect * (e_lower + t * slope) /
-                 (length - max_band_aspect * std::min(slope, 0.0));
-        if (pieces < 2) continue;
-        double low = 0.0, high = max_band_aspect;
-        for (int it = 0; it < 60; ++it) {
-            const double mid = 0.5 * (low + high);
-            (reach(mid, pieces, nullptr) < 1.0 ? low : high) = mid;
-        }
-        cuts.clear();
-        reach(high, pieces, &cuts);
-        if (cuts.empty()) continue;
-        const dvec3 axis = upper.axis;
-        const dvec3 ex_lower = lower.scale * excursion(lower, axis);
-        const dvec3 ex_upper = upper.scale * excursion(upper, axis);
-        const double r_lower = lower.radius * lower.scale, r_upper = upper.radius * upper.scale;
-        const std::int32_t top = bands[b].upper;
-        std::int32_t below = bands[b].lower;
-        for (const double t : cuts) {
-            Ring mid;
-            mid.center = lower.center + t * (upper.center - lower.center);
-            mid.axis = mid.out_axis = axis;
-            mid.e1 = upper.e1;
-            mid.e2 = upper.e2;
-            mid.radius = r_lower + t * (r_upper - r_lower);
-            mid.normal = glm::normalize(axis + (ex_lower + t * (ex_upper - ex_lower)) / mid.radius);
-            mid.count = std::min(lower.count, upper.count);
-            mid.node = upper.node;
-            const auto index = static_cast<std::int32_t>(rings.size());
-            rings.push_back(mid);
-            if (below == bands[b].lower) {
-                bands[b].upper = index;
-                rings[static_cast<std::size_t>(index)].in_band = static_cast<std::int32_t>(b);
-            } else {
-                add_band(below, index);
-            }
-            below = index;
-        }
-        add_band(below, top);
-    }
+    // 5a. Long bands get extra rings (refined meshes only: the direct method stays the paper's,
+    //     its knots keep their slivers, and its triangle counts are compared with Table 1).
+    if (options.refine) split_long_bands(rings, bands);
     std::vector<dvec3> vertices;
     {
         std::int64_t next = 0;

@@ -479,8 +479,10 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     // Levels: equally spaced from the knot centre to just below the separation height.
     const double gap_wanted = 0.5 * interval;
     const double top_wanted = h_sep - std::min(gap_wanted, 0.25 * h_sep);
-    int steps = std::max(1, static_cast<int>(std::ceil(top_wanted / interval)));
-    steps = std::min(steps, std::max(1, options.max_levels));
+    // Clamped before the conversion: a separation far beyond the interval overflows an int.
+    const int steps =
+        static_cast<int>(std::clamp(std::ceil(top_wanted / interval), 1.0,
+                                    static_cast<double>(std::max(1, options.max_levels))));
     const double spacing = top_wanted / steps;
     const double gap = std::min(0.5 * spacing, 0.25 * h_sep);
     const double h_top = h_sep - gap, h_split = h_sep + gap;

@@ -89,7 +89,8 @@ double separation_height(const Child& a, const Child& b, const dvec3& s) {
 struct Vertex {
     VertexRef ref;
     dvec3 p;         // relative to the knot centre
-    int child = -1;  // 0/1: a sample of that child's ellipse; -1: a crossing or a ring vertex
+    int child = -1;  // 0/1: a sample of that child's ellipse; -1: a crossing or a ring vertex;
+                     // -2: two crossings merged (merge_close_crossings)
     int sample = -1; // the sample's ruling index
 };
 
@@ -191,7 +192,9 @@ public:
     // The outline of the union of the two slice polygons at height h: vertices outside the other
     // polygon (minus those too close to a crossing, which would make slivers) and the exact
     // edge-edge crossings, ordered by angle around the kernel.
-    bool merged_level(double h, double drop_fraction, Level& level) {
+    // `last`: the level the split starts from keeps every crossing (the split fans from exactly
+    // two, which close in on each other just below the separation height).
+    bool merged_level(double h, double drop_fraction, bool last, Level& level) {
         level = Level{};
         std::vector<dvec3> poly[2];
         for (int i = 0; i < 2; ++i)
@@ -244,6 +247,7 @@ public:
                 sorted[v] = vertices[by_angle[v].second];
             vertices = std::move(sorted);
         }
+        if (!last) merge_close_crossings(vertices, level.kernel, drop_fraction * shortest_edge(h));
         if (vertices.size() < 3) return false;
         // Star-shaped, counter-clockwise, and the ellipse labels change exactly at crossings.
         for (std::size_t v = 0; v < vertices.size(); ++v) {
@@ -265,7 +269,7 @@ public:
         for (std::size_t u = 1; u <= vertices.size(); ++u) {
             const Vertex& v = vertices[(first_sample + u) % vertices.size()];
             if (v.child < 0) {
-                ++crossings_since;
+                crossings_since += v.child == -2 ? 2 : 1;
                 continue;
             }
             if ((v.child != last_child) != (crossings_since % 2 == 1)) return false;
@@ -275,6 +279,47 @@ public:
             v.ref = interior(v.p);
         level.vertices = std::move(vertices);
         return true;
+    }
+
+    // The shortest edge of the two sample polygons (they only translate with h).
+    double shortest_edge(double h) const {
+        double shortest = std::numeric_limits<double>::infinity();
+        for (const Child& ch : children_) {
+            dvec3 a = slice_point(ch, s_, 0.0, h);
+            for (int k = 1; k <= ch.n; ++k) {
+                const dvec3 b = slice_point(ch, s_, two_pi * k / ch.n, h);
+                shortest = std::min(shortest, glm::length(b - a));
+                a = b;
+            }
+        }
+        return shortest;
+    }
+
+    // Two crossings next to each other on the outline, closer than `closer_than`, cut off a bump
+    // of the other polygon too small to keep a sample (or, where the two polygons nearly
+    // coincide, a zigzag of crossings). Left apart, their tiny edge is fanned to the next level's
+    // vertices as needles (the knot slivers of Honda's tree); they are merged into one vertex at
+    // their midpoint, a double crossing (child -2: the ellipse label is the same on both sides),
+    // where the outline stays star-shaped around `kernel`.
+    void merge_close_crossings(std::vector<Vertex>& vertices, const dvec3& kernel,
+                               double closer_than) const {
+        auto turns = [&](const dvec3& a, const dvec3& b) {
+            return glm::dot(glm::cross(a - kernel, b - kernel), s_) > 0.0;
+        };
+        for (std::size_t v = 0; v < vertices.size() && vertices.size() > 3;) {
+            const std::size_t m = vertices.size(), w = (v + 1) % m;
+            const dvec3 mid = 0.5 * (vertices[v].p + vertices[w].p);
+            if (vertices[v].child != -1 || vertices[w].child != -1 ||
+                !(glm::length(vertices[w].p - vertices[v].p) < closer_than) ||
+                !turns(vertices[(v + m - 1) % m].p, mid) || !turns(mid, vertices[(v + 2) % m].p)) {
+                ++v;
+                continue;
+            }
+            vertices[v].p = mid;
+            vertices[v].child = -2;
+            vertices.erase(vertices.begin() + static_cast<std::ptrdiff_t>(w));
+            if (w < v) --v;
+        }
     }
 
     // Band between two counter-clockwise contours in parallel planes, merged by angle around each
@@ -447,8 +492,10 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     // Levels: equally spaced from the knot centre to just below the separation height.
     const double gap_wanted = 0.5 * interval;
     const double top_wanted = h_sep - std::min(gap_wanted, 0.25 * h_sep);
-    int steps = std::max(1, static_cast<int>(std::ceil(top_wanted / interval)));
-    steps = std::min(steps, std::max(1, options.max_levels));
+    // Clamped before the conversion: a separation far beyond the interval overflows an int.
+    const int steps =
+        static_cast<int>(std::clamp(std::ceil(top_wanted / interval), 1.0,
+                                    static_cast<double>(std::max(1, options.max_levels))));
     const double spacing = top_wanted / steps;
     const double gap = std::min(0.5 * spacing, 0.25 * h_sep);
     const double h_top = h_sep - gap, h_split = h_sep + gap;
@@ -485,7 +532,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     for (int j = 1; j <= steps; ++j) {
         const double h = (j == steps) ? h_top : spacing * j;
         Level level;
-        if (!sweep.merged_level(h, drop_fraction, level)) return false;
+        if (!sweep.merged_level(h, drop_fraction, j == steps, level)) return false;
         sweep.angular_band(lower, level);
         lower = std::move(level);
     }

@@ -124,9 +124,9 @@ bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                      const KnotOptions& options, double radius_scale, KnotPatch& out,
                      std::span<const dvec3> free_points = {});
 
-// The smallest angle (radians) of the patch's triangles.
-double patch_min_angle(const dvec3& centre, std::span<const KnotBranch> branches,
-                       const KnotPatch& patch);
+// Does some triangle of the patch have an angle under `limit` (radians)?
+bool patch_has_angle_below(const dvec3& centre, std::span<const KnotBranch> branches,
+                           const KnotPatch& patch, double limit);
 
 // Edge flips inside the patch (never across a ring edge, no vertex moves) that raise the smaller
 // minimum angle of two nearly coplanar triangles; undone unless the flipped patch passes the local

@@ -85,7 +85,7 @@ KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     KnotPatch patch = build_patch(centre, branches, options, free_points);
     // Only patches under the contract's 1 degree floor: both stages cost a local check.
     if (options.improve_angles &&
-        patch_min_angle(centre, branches, patch) < 0.017453292519943295) {
+        patch_has_angle_below(centre, branches, patch, 0.017453292519943295)) {
         patch.smoothed = improve_patch_angles(centre, branches, patch);
         patch.remeshed = refine_patch_angles(centre, branches, patch);
     }

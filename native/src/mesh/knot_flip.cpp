@@ -8,7 +8,7 @@
 // it. Moving no vertex keeps every ring vertex shared bit for bit with the tubes and keeps the
 // fidelity figures as they were; the flips only choose better diagonals.
 #include "mesh/knot.hpp"
-#include "mesh/triangle_angle.hpp"
+#include "mesh/triangle_geometry.hpp"
 
 #include <glm/geometric.hpp>
 
@@ -19,41 +19,15 @@
 
 namespace ramus::knot {
 
-namespace {
-
-// Below this dihedral (between the two triangles' normals) a pair counts as nearly flat: flipping
-// its diagonal moves the surface by a sliver of the pair's size.
-constexpr double flat_cos = 0.93969262078590838; // cos 20 degrees
-
-// Patches whose smallest angle is at least this (the contract's 1 degree floor) are left alone:
-// the flips cost a second local check, which doubles the refinement where every patch takes it.
-constexpr double worth_flipping_below = 0.017453292519943295;
-
-double smallest_angle(const dvec3& a, const dvec3& b, const dvec3& c) {
-    auto angle = [](const dvec3& p, const dvec3& q, const dvec3& r) {
-        const dvec3 u = q - p, v = r - p;
-        const double cross = glm::length(glm::cross(u, v));
-        return std::atan2(cross, glm::dot(u, v));
-    };
-    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
-}
-
-dvec3 unit_normal(const dvec3& a, const dvec3& b, const dvec3& c) {
-    const dvec3 n = glm::cross(b - a, c - a);
-    const double length = glm::length(n);
-    return length > 0.0 ? n / length : dvec3(0.0);
-}
-
-} // namespace
-
-double patch_min_angle(const dvec3& centre, std::span<const KnotBranch> branches,
-                       const KnotPatch& patch) {
-    double worst = 10.0;
-    for (const auto& t : patch.triangles)
-        worst = std::min(worst, smallest_angle(patch_vertex(centre, branches, patch, t[0]),
-                                               patch_vertex(centre, branches, patch, t[1]),
-                                               patch_vertex(centre, branches, patch, t[2])));
-    return worst;
+bool patch_has_angle_below(const dvec3& centre, std::span<const KnotBranch> branches,
+                           const KnotPatch& patch, double limit) {
+    const double tan_limit = std::tan(limit);
+    return std::any_of(patch.triangles.begin(), patch.triangles.end(), [&](const auto& t) {
+        return mesh_detail::smallest_corner(patch_vertex(centre, branches, patch, t[0]),
+                                            patch_vertex(centre, branches, patch, t[1]),
+                                            patch_vertex(centre, branches, patch, t[2]))
+            .below(tan_limit);
+    });
 }
 
 bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
@@ -73,13 +47,6 @@ bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branc
     for (std::size_t f = 0; f < faces.size(); ++f)
         for (std::size_t k = 0; k < 3; ++k)
             position[f][k] = patch_vertex(centre, branches, patch, faces[f][k]);
-    // Only patches with a poor triangle are worth the second local check the flips cost (most
-    // patches leave here, before any edge is indexed).
-    const double tan_worth_flipping = std::tan(worth_flipping_below);
-    if (std::none_of(position.begin(), position.end(), [&](const std::array<dvec3, 3>& p) {
-            return mesh_detail::smallest_corner(p[0], p[1], p[2]).below(tan_worth_flipping);
-        }))
-        return false;
     // Directed edge (u -> v) -> face * 3 + corner of u.
     std::unordered_map<std::uint64_t, std::uint32_t> edge_face;
     edge_face.reserve(faces.size() * 4);
@@ -117,19 +84,7 @@ bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branc
                     continue;
                 const dvec3 pa = position[f][k], pb = position[f][(k + 1) % 3],
                             pc = position[f][(k + 2) % 3], pd = position[g][(j + 2) % 3];
-                const dvec3 n1 = unit_normal(pa, pb, pc), n2 = unit_normal(pb, pa, pd);
-                if (glm::dot(n1, n2) < flat_cos) continue;
-                // The new pair (c, a, d), (c, d, b) must face the same way as the old one.
-                const dvec3 m1 = unit_normal(pc, pa, pd), m2 = unit_normal(pc, pd, pb);
-                const dvec3 mean = n1 + n2;
-                if (!(glm::dot(m1, mean) > 0.0) || !(glm::dot(m2, mean) > 0.0) ||
-                    glm::dot(m1, m2) < flat_cos)
-                    continue;
-                const double before =
-                    std::min(smallest_angle(pa, pb, pc), smallest_angle(pb, pa, pd));
-                const double after =
-                    std::min(smallest_angle(pc, pa, pd), smallest_angle(pc, pd, pb));
-                if (!(after > before * 1.0001 + 1e-12)) continue;
+                if (!mesh_detail::flip_improves(pa, pb, pc, pd)) continue;
                 index_edges(f, false);
                 index_edges(g, false);
                 faces[f] = {c, a, d};

@@ -10,6 +10,7 @@
 // ring. The angle there is fixed by the two rings' geometry for any triangulation of the same
 // vertices; only vertices in between, free to spread around the far vertex, remove it.
 #include "mesh/knot.hpp"
+#include "mesh/triangle_geometry.hpp"
 
 #include <glm/geometric.hpp>
 
@@ -23,6 +24,8 @@ namespace ramus::knot {
 
 namespace {
 
+using mesh_detail::smallest_angle;
+
 constexpr double pi = 3.14159265358979323846;
 // A split edge is longer than this many times the size at its midpoint; the size grows by this
 // much per unit of distance from the nearest ring.
@@ -30,21 +33,7 @@ constexpr double split_ratio = 4.0 / 3.0;
 constexpr double size_growth = 0.35;
 // Refinement budget: a patch that would need more triangles than this keeps its flips only.
 constexpr std::size_t max_faces = 40000;
-constexpr double flip_flat_cos = 0.93969262078590838; // cos 20 degrees, as in knot_flip.cpp
 
-double smallest_angle(const dvec3& a, const dvec3& b, const dvec3& c) {
-    auto angle = [](const dvec3& p, const dvec3& q, const dvec3& r) {
-        const dvec3 u = q - p, v = r - p;
-        return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
-    };
-    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
-}
-
-dvec3 unit_normal(const dvec3& a, const dvec3& b, const dvec3& c) {
-    const dvec3 n = glm::cross(b - a, c - a);
-    const double length = glm::length(n);
-    return length > 0.0 ? n / length : dvec3(0.0);
-}
 
 using Face = std::array<std::int32_t, 3>;
 
@@ -104,16 +93,7 @@ bool flip_pass(Work& w) {
             if (c == d || w.edge_face.count(edge_key(c, d)) || w.edge_face.count(edge_key(d, c)))
                 continue;
             const dvec3 &pa = w.at(a), &pb = w.at(b), &pc = w.at(c), &pd = w.at(d);
-            const dvec3 n1 = unit_normal(pa, pb, pc), n2 = unit_normal(pb, pa, pd);
-            if (glm::dot(n1, n2) < flip_flat_cos) continue;
-            const dvec3 m1 = unit_normal(pc, pa, pd), m2 = unit_normal(pc, pd, pb);
-            const dvec3 mean = n1 + n2;
-            if (!(glm::dot(m1, mean) > 0.0) || !(glm::dot(m2, mean) > 0.0) ||
-                glm::dot(m1, m2) < flip_flat_cos)
-                continue;
-            const double before = std::min(smallest_angle(pa, pb, pc), smallest_angle(pb, pa, pd));
-            const double after = std::min(smallest_angle(pc, pa, pd), smallest_angle(pc, pd, pb));
-            if (!(after > before * 1.0001 + 1e-12)) continue;
+            if (!mesh_detail::flip_improves(pa, pb, pc, pd)) continue;
             for (const Face* old : {&F, &G})
                 for (int e = 0; e < 3; ++e)
                     w.edge_face.erase(edge_key((*old)[static_cast<std::size_t>(e)],

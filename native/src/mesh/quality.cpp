@@ -2,7 +2,7 @@
 // triangles under 10 degrees, degenerate triangles).
 #include "ramus/mesh.hpp"
 
-#include "mesh/triangle_angle.hpp"
+#include "mesh/triangle_geometry.hpp"
 
 #include <glm/geometric.hpp>
 
@@ -45,7 +45,7 @@ MeshQuality mesh_quality(const Mesh& mesh) {
         if (corner.below(tan_10_deg)) ++under_10;
         if (corner.below(tan_min)) {
             // atan2 of |u x v| and u.v is accurate for tiny angles, unlike acos.
-            quality.min_angle_deg = std::atan2(corner.cross, corner.dot) * degrees;
+            quality.min_angle_deg = corner.radians() * degrees;
             tan_min = corner.cross / corner.dot;
         }
     }

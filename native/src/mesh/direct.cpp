@@ -195,6 +195,16 @@ void stitch_band(const Ring& lower, const Ring& upper, TriangleSink& sink) {
     }
 }
 
+// Appends the band from ring `lower` up to ring `upper` and links both rings to it.
+void link_band(std::vector<Ring>& rings, std::vector<Band>& bands, std::int32_t lower,
+               std::int32_t upper) {
+    const auto index = static_cast<std::int32_t>(bands.size());
+    bands.push_back({lower, upper});
+    rings[static_cast<std::size_t>(lower)].out_band = index;
+    rings[static_cast<std::size_t>(upper)].in_band = index;
+    rings[static_cast<std::size_t>(lower)].out_axis = rings[static_cast<std::size_t>(upper)].axis;
+}
+
 // Long bands (thin tubes between far-apart rings, typically a knot's ring and the end of the
 // segment) get extra rings, equally spaced (graded along a taper), so that no piece is longer than
 // max_band_aspect of its shorter ring edge. Each extra ring lies on the band's own ruling lines,
@@ -204,12 +214,7 @@ void stitch_band(const Ring& lower, const Ring& upper, TriangleSink& sink) {
 // (ring indices stay valid) and chained by new bands.
 void split_long_bands(std::vector<Ring>& rings, std::vector<Band>& bands) {
     auto add_band = [&](std::int32_t lower, std::int32_t upper) {
-        const auto index = static_cast<std::int32_t>(bands.size());
-        bands.push_back({lower, upper});
-        rings[static_cast<std::size_t>(lower)].out_band = index;
-        rings[static_cast<std::size_t>(upper)].in_band = index;
-        rings[static_cast<std::size_t>(lower)].out_axis =
-            rings[static_cast<std::size_t>(upper)].axis;
+        link_band(rings, bands, lower, upper);
     };
     std::vector<double> cuts;
     for (std::size_t b = 0, band_count = bands.size(); b < band_count; ++b) {
@@ -980,12 +985,7 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     std::vector<std::int32_t> start_ring_of(options.refine ? node_count : 0, -1);
     rings.reserve(node_count + node_count / 8 + 1);
     auto add_band = [&](std::int32_t lower, std::int32_t upper) {
-        const auto index = static_cast<std::int32_t>(bands.size());
-        bands.push_back({lower, upper});
-        rings[static_cast<std::size_t>(lower)].out_band = index;
-        rings[static_cast<std::size_t>(upper)].in_band = index;
-        rings[static_cast<std::size_t>(lower)].out_axis =
-            rings[static_cast<std::size_t>(upper)].axis;
+        link_band(rings, bands, lower, upper);
     };
     for (const std::size_t i : order) {
         if ((i & 4095) == 0 && options.control.cancelled()) throw CancelledError();

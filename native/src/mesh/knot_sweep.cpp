@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace ramus::knot {
 
@@ -33,19 +34,30 @@ struct Child {
     double c = 1.0; // d . s
     int n = 3;      // ring size = samples per ellipse
     std::int32_t branch = 1;
+    // Ruling k's direction from the axis, cos(phi) e1 + sin(phi) e2 with phi = 2 pi k / n, and its
+    // component along s: computed once (every level slices every ruling several times).
+    std::vector<dvec3> ruling;
+    std::vector<double> ruling_s;
+
+    void prepare_rulings(const dvec3& s) {
+        ruling.resize(static_cast<std::size_t>(n));
+        ruling_s.resize(static_cast<std::size_t>(n));
+        for (int k = 0; k < n; ++k) {
+            const double phi = two_pi * k / n;
+            const auto i = static_cast<std::size_t>(k);
+            ruling[i] = std::cos(phi) * e1 + std::sin(phi) * e2;
+            ruling_s[i] = glm::dot(ruling[i], s);
+        }
+    }
+    // Where ruling k meets the plane s.x = h, as a multiple of d from its foot on the ring.
+    double lambda(int k, double h) const {
+        return (h - r * ruling_s[static_cast<std::size_t>(k % n)]) / c;
+    }
+    // Ruling k cut by the plane s.x = h (relative to the knot centre).
+    dvec3 slice_point(int k, double h) const {
+        return r * ruling[static_cast<std::size_t>(k % n)] + lambda(k, h) * d;
+    }
 };
-
-// Child ch's ruling at angle phi cut by the plane s.x = h (relative to the knot centre).
-dvec3 slice_point(const Child& ch, const dvec3& s, double phi, double h) {
-    const dvec3 u = std::cos(phi) * ch.e1 + std::sin(phi) * ch.e2;
-    const double lambda = (h - ch.r * glm::dot(u, s)) / ch.c;
-    return ch.r * u + lambda * ch.d;
-}
-
-double ruling_lambda(const Child& ch, const dvec3& s, double phi, double h) {
-    const dvec3 u = std::cos(phi) * ch.e1 + std::sin(phi) * ch.e2;
-    return (h - ch.r * glm::dot(u, s)) / ch.c;
-}
 
 // Signed distance from the child's cylinder surface (negative inside).
 double cylinder_distance(const Child& ch, const dvec3& x) {
@@ -61,9 +73,9 @@ double separation_height(const Child& a, const Child& b, const dvec3& s) {
     const dvec3 v = b.d / b.c - a.d / a.c;
     std::vector<dvec3> qa, qb;
     for (int k = 0; k < a.n; ++k)
-        qa.push_back(slice_point(a, s, two_pi * k / a.n, 0.0));
+        qa.push_back(a.slice_point(k, 0.0));
     for (int k = 0; k < b.n; ++k)
-        qb.push_back(slice_point(b, s, two_pi * k / b.n, 0.0));
+        qb.push_back(b.slice_point(k, 0.0));
     double best = std::numeric_limits<double>::infinity();
     auto try_normals = [&](const std::vector<dvec3>& poly) {
         for (std::size_t e = 0; e < poly.size(); ++e) {
@@ -130,9 +142,9 @@ public:
     // contour really follows): the smallest signed distance to its edge lines, positive inside.
     double polygon_depth(const Child& ch, double h, const dvec3& x) const {
         double depth = std::numeric_limits<double>::infinity();
-        dvec3 a = slice_point(ch, s_, 0.0, h);
+        dvec3 a = ch.slice_point(0, h);
         for (int k = 1; k <= ch.n; ++k) {
-            const dvec3 b = slice_point(ch, s_, two_pi * k / ch.n, h);
+            const dvec3 b = ch.slice_point(k, h);
             const dvec3 edge = b - a;
             depth = std::min(depth, glm::dot(glm::cross(edge, x - a), s_) / glm::length(edge));
             a = b;
@@ -150,7 +162,7 @@ public:
         auto polygon = [&](const Child& ch) {
             std::vector<P2> poly;
             for (int k = 0; k < ch.n; ++k) {
-                const dvec3 p = slice_point(ch, s_, two_pi * k / ch.n, h);
+                const dvec3 p = ch.slice_point(k, h);
                 poly.push_back({glm::dot(p, axis_x_), glm::dot(p, axis_y_)});
             }
             return poly;
@@ -199,7 +211,7 @@ public:
         std::vector<dvec3> poly[2];
         for (int i = 0; i < 2; ++i)
             for (int k = 0; k < children_[i].n; ++k)
-                poly[i].push_back(slice_point(children_[i], s_, two_pi * k / children_[i].n, h));
+                poly[i].push_back(children_[i].slice_point(k, h));
         auto strictly_outside = [&](int j, const dvec3& x) {
             const auto& q = poly[j];
             for (std::size_t e = 0; e < q.size(); ++e)
@@ -285,9 +297,9 @@ public:
     double shortest_edge(double h) const {
         double shortest = std::numeric_limits<double>::infinity();
         for (const Child& ch : children_) {
-            dvec3 a = slice_point(ch, s_, 0.0, h);
+            dvec3 a = ch.slice_point(0, h);
             for (int k = 1; k <= ch.n; ++k) {
-                const dvec3 b = slice_point(ch, s_, two_pi * k / ch.n, h);
+                const dvec3 b = ch.slice_point(k, h);
                 shortest = std::min(shortest, glm::length(b - a));
                 a = b;
             }
@@ -482,6 +494,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         ch.d = b.axis, ch.e1 = b.e1, ch.e2 = b.e2, ch.r = b.radius * radius_scale;
         ch.c = glm::dot(b.axis, s), ch.n = b.vertices, ch.branch = i + 1;
         if (!(ch.c >= min_cos)) return false;
+        ch.prepare_rulings(s);
     }
     const double h_sep = separation_height(children[0], children[1], s);
     if (!std::isfinite(h_sep) || !(h_sep > 0.0)) return false;
@@ -511,7 +524,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         const Child& ch = children[i];
         double lambda = -std::numeric_limits<double>::infinity();
         for (int k = 0; k < ch.n; ++k)
-            lambda = std::max(lambda, ruling_lambda(ch, s, two_pi * k / ch.n, h_split));
+            lambda = std::max(lambda, ch.lambda(k, h_split));
         const double t = lambda + std::max(0.5 * ch.r, spacing);
         if (!(t <= branches[static_cast<std::size_t>(i + 1)].max_offset)) return false;
         patch.ring_offset[static_cast<std::size_t>(i + 1)] = t;
@@ -540,7 +553,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     std::vector<Vertex> separated[2];
     for (int i = 0; i < 2; ++i)
         for (int k = 0; k < children[i].n; ++k) {
-            const dvec3 p = slice_point(children[i], s, two_pi * k / children[i].n, h_split);
+            const dvec3 p = children[i].slice_point(k, h_split);
             separated[i].push_back({sweep.interior(p), p, i, k});
         }
     if (!sweep.split_band(lower, separated)) return false;

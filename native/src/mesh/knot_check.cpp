@@ -393,11 +393,9 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
     for (const Triangle& t : triangles)
         scale = std::max({scale, glm::length(t.hi - t.lo)});
     const double tolerance = 1e-12 * std::max(scale, 1e-300);
-    std::vector<std::size_t> order(triangles.size());
-    for (std::size_t i = 0; i < order.size(); ++i)
-        order[i] = i;
     // Sweep and prune along the axis over which the boxes spread most (a knot is long along its
-    // parent; sorting across it would leave nearly every pair overlapping on the sweep axis).
+    // parent; sorting across it would leave nearly every pair overlapping on the sweep axis), on
+    // a compact copy of the boxes in sweep order, grown by the tolerance.
     dvec3 lowest(std::numeric_limits<double>::infinity()), highest(-lowest);
     for (const Triangle& t : triangles) {
         lowest = glm::min(lowest, t.lo);
@@ -406,21 +404,30 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
     const dvec3 spread = highest - lowest;
     const int axis =
         spread.x >= spread.y && spread.x >= spread.z ? 0 : (spread.y >= spread.z ? 1 : 2);
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        return triangles[a].lo[axis] != triangles[b].lo[axis]
-                   ? triangles[a].lo[axis] < triangles[b].lo[axis]
-                   : a < b;
+    struct Box {
+        double lo[3], hi[3];
+        std::size_t triangle;
+    };
+    std::vector<Box> boxes(triangles.size());
+    const double grow = 0.5 * tolerance;
+    for (std::size_t t = 0; t < triangles.size(); ++t)
+        boxes[t] = {{triangles[t].lo.x - grow, triangles[t].lo.y - grow, triangles[t].lo.z - grow},
+                    {triangles[t].hi.x + grow, triangles[t].hi.y + grow, triangles[t].hi.z + grow},
+                    t};
+    std::sort(boxes.begin(), boxes.end(), [axis](const Box& a, const Box& b) {
+        return a.lo[axis] != b.lo[axis] ? a.lo[axis] < b.lo[axis] : a.triangle < b.triangle;
     });
-    for (std::size_t i = 0; i < order.size(); ++i) {
-        const Triangle& a = triangles[order[i]];
-        for (std::size_t j = i + 1; j < order.size(); ++j) {
-            const Triangle& b = triangles[order[j]];
-            if (b.lo[axis] > a.hi[axis] + tolerance) break;
-            if (b.lo.x > a.hi.x + tolerance || b.hi.x < a.lo.x - tolerance ||
-                b.lo.y > a.hi.y + tolerance || b.hi.y < a.lo.y - tolerance ||
-                b.lo.z > a.hi.z + tolerance || b.hi.z < a.lo.z - tolerance)
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+        const Box& a = boxes[i];
+        for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+            const Box& b = boxes[j];
+            if (b.lo[axis] > a.hi[axis]) break;
+            if (b.lo[0] > a.hi[0] || b.hi[0] < a.lo[0] || b.lo[1] > a.hi[1] || b.hi[1] < a.lo[1] ||
+                b.lo[2] > a.hi[2] || b.hi[2] < a.lo[2])
                 continue;
-            if (pair_intersects(a, b, tolerance, star_is_fan)) return true;
+            if (pair_intersects(triangles[a.triangle], triangles[b.triangle], tolerance,
+                                star_is_fan))
+                return true;
         }
     }
     return false;

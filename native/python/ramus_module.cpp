@@ -543,7 +543,7 @@ PyObject* make_array(ModuleState* st, const char* typecode, const std::vector<T>
 struct GrowResult {
     std::vector<float> positions, radius, distance;
     std::vector<std::int32_t> triangles, branch_order;
-    std::vector<std::int32_t> edges, corner_edges; // grow(edges=True) only
+    std::vector<std::int32_t> edges, corner_edges, corner_starts; // grow(edges=True) only
     bool with_edges = false;
     std::vector<std::uint32_t> instance_kind;
     std::vector<float> instance_size, instance_position, instance_heading, instance_left,
@@ -606,9 +606,15 @@ void grow_work(const CommonArgs& args, ramus::GrowOptions options, GrowResult& r
     result.radius = to_vector<float>(std::move(tree.mesh.radius));
     result.branch_order = to_vector<std::int32_t>(std::move(tree.mesh.branch_order));
     result.distance = to_vector<float>(std::move(tree.mesh.distance));
-    if (result.with_edges)
+    if (result.with_edges) {
         compute_edges(result.positions.size() / 3, result.triangles, result.edges,
                       result.corner_edges);
+        // Each triangle's first corner, for Blender's polygon loop_start (a Python range of a
+        // million ints costs more than the whole edge numbering).
+        result.corner_starts.resize(result.triangles.size() / 3);
+        for (std::size_t t = 0; t < result.corner_starts.size(); ++t)
+            result.corner_starts[t] = static_cast<std::int32_t>(3 * t);
+    }
     const auto& instances = tree.skeleton.instances;
     result.instance_kind.reserve(instances.size());
     result.instance_size.reserve(instances.size());
@@ -662,6 +668,7 @@ PyObject* result_dict(ModuleState* st, const GrowResult& r) {
     if (ok && r.with_edges) {
         if (!put(d, "edges", make_array(st, "i", r.edges)) ||
             !put(d, "corner_edges", make_array(st, "i", r.corner_edges)) ||
+            !put(d, "corner_starts", make_array(st, "i", r.corner_starts)) ||
             !put(d, "edge_count", PyLong_FromSize_t(r.edges.size() / 2))) {
             Py_DECREF(d);
             return nullptr;
@@ -927,7 +934,8 @@ PyMethodDef module_methods[] = {
      "branch_order (array 'i') per vertex, instances (dict of arrays), stats (dict), warnings\n"
      "(list of str), steps, seed, modules. None keeps the grammar's or the core's default.\n"
      "edges=True adds edges (array 'i', 2 vertex indices each, lower first), corner_edges\n"
-     "(array 'i', the edge of corner c of triangle t, from vertex 3t+c to 3t+(c+1)%3) and\n"
+     "(array 'i', the edge of corner c of triangle t, from vertex 3t+c to 3t+(c+1)%3),\n"
+     "corner_starts (array 'i', 3t for triangle t: Blender's loop_start) and\n"
      "edge_count, so Blender can skip update(calc_edges=True). threads: threads building the\n"
      "knot patches (0: one per core); the mesh is the same for every count.\n"
      "Raises GrammarError, LimitError, CancelledError, ValueError, MemoryError."},

@@ -138,6 +138,9 @@ class ModuleTest(unittest.TestCase):
             self.assertEqual([edges[2 * e], edges[2 * e + 1]], pair)
             uses[e] += 1
         self.assertEqual(set(uses), {2})
+        # corner_starts: triangle t's first corner, 3t (Blender's loop_start).
+        self.assertEqual(a["corner_starts"].typecode, "i")
+        self.assertEqual(list(a["corner_starts"]), list(range(0, len(tris), 3)))
         b = _ramus.grow(PLANT, steps=2, edges=True)
         self.assertEqual(a["edges"].tobytes(), b["edges"].tobytes())
 

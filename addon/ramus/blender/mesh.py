@@ -42,14 +42,17 @@ def fill_mesh(mesh, tree, smooth=True):
         if edges:
             mesh.loops.foreach_set("edge_index", tree["corner_edges"])
     mesh.polygons.add(t)
-    mesh.polygons.foreach_set("loop_start", array('i', range(0, 3 * t, 3)))
+    # The core's corner_starts (grow(edges=True)) spare a Python range over every triangle.
+    starts = tree.get("corner_starts")
+    mesh.polygons.foreach_set("loop_start", starts if starts is not None
+                              else array('i', range(0, 3 * t, 3)))
     if not bpy.types.MeshPolygon.bl_rna.properties["loop_total"].is_readonly:
         mesh.polygons.foreach_set("loop_total", array('i', [3]) * t)
     mesh.update(calc_edges=not edges)
     if hasattr(mesh, "shade_smooth"):  # 4.1+
         mesh.shade_smooth() if smooth else mesh.shade_flat()
     else:
-        mesh.polygons.foreach_set("use_smooth", [bool(smooth)] * t)
+        mesh.polygons.foreach_set("use_smooth", bytes([bool(smooth)]) * t)  # bytes: no list
     for name, kind in VERTEX_ATTRIBUTES:
         _set_attribute(mesh, name, kind, 'POINT', tree[name])
     mesh.update()

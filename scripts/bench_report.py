@@ -228,12 +228,19 @@ def transfer_block(results):
                   "fill_mesh", "fill ns/tri", "grow + fill + object", "end-to-end ns/tri"], rows)
     bd = data.get("breakdown")
     if bd:
-        total = sum(bd["steps_s"].values())
-        text += ("\n\nWhere the time of Blender's own path (`update(calc_edges=True)`, what `fill_mesh` did before `grow(edges=True)`) goes at %s triangles (%s, %d steps, %s): " % (
-            count(bd["triangles"]), bd["grammar"], bd["steps"],
-            "refined" if bd.get("refine", True) else "direct") + ", ".join(
+        def steps(key):
+            total = sum(bd[key].values())
+            return "%s in all: " % ms(total) + ", ".join(
                 "%s %s (%.0f %%)" % (k, ms(v), 100 * v / total) for k, v in
-                sorted(bd["steps_s"].items(), key=lambda kv: -kv[1])) + ".")
+                sorted(bd[key].items(), key=lambda kv: -kv[1]))
+        what = "%s triangles (%s, %d steps, %s)" % (
+            count(bd["triangles"]), bd["grammar"], bd["steps"],
+            "refined" if bd.get("refine", True) else "direct")
+        if "core_steps_s" in bd:
+            text += ("\n\nWhere `fill_mesh`'s time goes at %s, with the core's edges and corner starts: %s." %
+                     (what, steps("core_steps_s")))
+        text += ("\n\nBlender's own path for comparison (`update(calc_edges=True)` and a Python range for `loop_start`, what `fill_mesh` did before `grow(edges=True)`), same tree: %s." %
+                 steps("steps_s"))
     return text
 
 

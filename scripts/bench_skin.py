@@ -163,8 +163,9 @@ def ramus_mesh(fill_mesh, grow):
     return grow_and_transfer
 
 
-def transfer_breakdown(tree):
-    """fill_mesh's steps timed one by one (Blender 3.4 API), in seconds."""
+def transfer_breakdown(tree, core_edges):
+    """fill_mesh's steps timed one by one (Blender 3.4 API), in seconds: with the core's edges and
+    corner starts (what fill_mesh does) or Blender's own path (update(calc_edges=True))."""
     n, t = tree["vertex_count"], tree["triangle_count"]
     mesh = bpy.data.meshes.new("transfer")
     steps = {}
@@ -175,20 +176,29 @@ def transfer_breakdown(tree):
         steps[name] = time.perf_counter() - s
 
     step("vertices", lambda: (mesh.vertices.add(n), mesh.vertices.foreach_set("co", tree["positions"])))
-    step("loops", lambda: (mesh.loops.add(3 * t),
-                           mesh.loops.foreach_set("vertex_index", tree["triangles"])))
-    step("loop_start array", lambda: steps.setdefault("_ls", array('i', range(0, 3 * t, 3))))
+    if core_edges:
+        step("edges", lambda: (mesh.edges.add(tree["edge_count"]),
+                               mesh.edges.foreach_set("vertices", tree["edges"])))
+        step("loops", lambda: (mesh.loops.add(3 * t),
+                               mesh.loops.foreach_set("vertex_index", tree["triangles"]),
+                               mesh.loops.foreach_set("edge_index", tree["corner_edges"])))
+        starts = tree["corner_starts"]
+    else:
+        step("loops", lambda: (mesh.loops.add(3 * t),
+                               mesh.loops.foreach_set("vertex_index", tree["triangles"])))
+        step("loop_start array", lambda: steps.setdefault("_ls", array('i', range(0, 3 * t, 3))))
+        starts = steps.pop("_ls")
     step("polygons", lambda: (mesh.polygons.add(t),
-                              mesh.polygons.foreach_set("loop_start", steps["_ls"]),
+                              mesh.polygons.foreach_set("loop_start", starts),
                               mesh.polygons.foreach_set("loop_total", array('i', [3]) * t)))
-    step("update(calc_edges)", lambda: mesh.update(calc_edges=True))
-    step("smooth", lambda: mesh.polygons.foreach_set("use_smooth", [True] * t))
+    step("update()" if core_edges else "update(calc_edges)",
+         lambda: mesh.update(calc_edges=not core_edges))
+    step("smooth", lambda: mesh.polygons.foreach_set("use_smooth", bytes([1]) * t))
     for name, kind in (("radius", 'FLOAT'), ("distance", 'FLOAT'), ("branch_order", 'INT')):
         step("attribute " + name,
              lambda name=name, kind=kind: mesh.attributes.new(name, kind, 'POINT').data.foreach_set(
                  "value", tree[name]))
-    step("update", lambda: mesh.update())
-    steps.pop("_ls")
+    step("final update", lambda: mesh.update())
     bpy.data.meshes.remove(mesh)
     return steps
 
@@ -306,7 +316,8 @@ def main():
         if tree["triangle_count"] >= 1_000_000 and "breakdown" not in report:
             report["breakdown"] = {"grammar": name, "steps": steps, "refine": refine,
                                    "triangles": tree["triangle_count"],
-                                   "steps_s": transfer_breakdown(tree)}
+                                   "steps_s": transfer_breakdown(tree, core_edges=False),
+                                   "core_steps_s": transfer_breakdown(tree, core_edges=True)}
         report["transfer"].append(row)
         print("transfer %-16s steps %2d refine %d: %8d tris grow %.4f s transfer %.4f s end-to-end %.4f s"
               % (name, steps, refine, tree["triangle_count"], grow_s, transfer_s, e2e_s), flush=True)

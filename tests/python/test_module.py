@@ -113,7 +113,7 @@ class ModuleTest(unittest.TestCase):
         self.assertNotEqual(a["positions"].tobytes(), c["positions"].tobytes())
 
     def test_threads_do_not_change_the_mesh(self):
-        # Enough knots for several threads (the core gives each at least 64).
+        # Enough knots for several threads (the core hands them out sixteen at a time).
         one = _ramus.grow(PLANT, steps=7, threads=1)
         self.assertGreater(one["stats"]["knots"], 3 * 64)
         for threads in (0, 2, 5):

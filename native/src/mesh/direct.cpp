@@ -630,7 +630,11 @@ std::vector<char> build_patches(std::vector<BuiltPatch>& inputs, const knot::Kno
     std::vector<char> ok(inputs.size(), 0);
     std::atomic<std::size_t> next_chunk{0};
     std::atomic<bool> stop{false};
-    constexpr std::size_t chunk = 16;
+    unsigned threads = options.threads > 0 ? static_cast<unsigned>(options.threads)
+                                           : std::max(1u, std::thread::hardware_concurrency());
+    // Chunks of up to sixteen knots, smaller on small trees so that every thread gets several
+    // (hull knots cost several sweeps: one chunk could otherwise hold up the rest).
+    const std::size_t chunk = std::clamp<std::size_t>(inputs.size() / (8 * threads), 1, 16);
     auto work = [&](std::exception_ptr& failure) {
         try {
             for (;;) {
@@ -653,11 +657,9 @@ std::vector<char> build_patches(std::vector<BuiltPatch>& inputs, const knot::Kno
             stop.store(true, std::memory_order_relaxed);
         }
     };
-    unsigned threads = options.threads > 0 ? static_cast<unsigned>(options.threads)
-                                           : std::max(1u, std::thread::hardware_concurrency());
-    // Threads only pay off with a few chunks each.
+    // No more threads than chunks.
     threads = static_cast<unsigned>(
-        std::clamp<std::size_t>(inputs.size() / (4 * chunk), 1, threads));
+        std::clamp<std::size_t>((inputs.size() + chunk - 1) / chunk, 1, threads));
     std::vector<std::exception_ptr> failures(threads);
     {
         std::vector<std::thread> helpers;

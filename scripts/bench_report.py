@@ -92,8 +92,8 @@ def machine_block(results):
         " engineers' builds while measuring, so compare the ratios within one run, not lone times"
         " across runs." % (model.group(1) if model else "?", ctx.get("num_cpus", os.cpu_count()),
                            ctx.get("mhz_per_cpu", 0) / 1000.0, os.cpu_count()),
-        "Date: %s. Release build (`-O3`), %s, one thread; Blender %s (Debian), Python %s inside"
-        " it." % (ctx.get("date", "?")[:10], compiler, blender.get("blender", "?"),
+        "Date: %s. Release build (`-O3`), %s; the knot patches on every core (`threads` 0, the"
+        " default) and the rest on one; Blender %s (Debian), Python %s inside it." % (ctx.get("date", "?")[:10], compiler, blender.get("blender", "?"),
                   blender.get("python", "?")),
         "Reproduce: `scripts/bench` (builds, runs every `build/bench/bench_*` program and"
         " `scripts/bench_skin.py` in Blender, then `scripts/bench_report.py` rewrites the"

@@ -29,6 +29,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         mesh_options.resolution = resolution;
         mesh_options.refine = refine;
         mesh_options.max_triangles = 60'000;
+        // One thread: the mesh is the same for any count (MeshRefine.ThreadCountDoesNotChangeTheMesh,
+        // and a ThreadSanitizer run), while two threads bumping libFuzzer's shared coverage
+        // counters ran one refined input 18x slower (74 s) than one thread did.
+        mesh_options.threads = 1;
         ramus::MeshStats stats;
         const auto mesh = ramus::mesh_direct(skeleton, mesh_options, &stats);
         // The direct-method fallback is a safety net: a refined mesh that needed it is a bug.

@@ -403,8 +403,7 @@ public:
                 pos = (pos + size - first) % size;
         anchors_.push_back(0);
         for (std::size_t a = 0; a < k; ++a)
-            if (a != root && degree_[a] <= 1)
-                anchors_.push_back((outermost_free(a) + size - first) % size);
+            if (a != root && degree_[a] <= 1) anchors_.push_back(outermost_free(a)); // rotated
         std::sort(anchors_.begin(), anchors_.end());
 
         // Every gap between two consecutive visits of one vertex must hold a parent step strictly

@@ -17,7 +17,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <map>
 #include <numeric>
 #include <span>
 #include <stdexcept>
@@ -378,19 +377,27 @@ public:
 
         // Preferred anchors: one free vertex per leaf ring, the one farthest from the parent's
         // axis (where a parent vertex most naturally faces it). The walk root's comes first.
-        std::map<std::pair<std::size_t, std::int32_t>, std::vector<std::size_t>> visited;
+        // Visits of every child ring vertex (flat key: the ring's first key + the local index):
+        // how many, and the first one's composite position.
+        std::vector<std::size_t> key_of_ring(k + 1, 0);
+        for (std::size_t a = 0; a < k; ++a)
+            key_of_ring[a + 1] = key_of_ring[a] + static_cast<std::size_t>(ring(a).count);
+        auto key = [&](const Visit& v) {
+            return key_of_ring[v.ring] + static_cast<std::size_t>(v.local);
+        };
+        std::vector<std::uint32_t> visits(key_of_ring[k], 0);
+        std::vector<std::size_t> first_visit(key_of_ring[k], 0);
         for (std::size_t pos = 0; pos < composite_.size(); ++pos)
-            visited[{composite_[pos].ring, composite_[pos].local}].push_back(pos);
+            if (visits[key(composite_[pos])]++ == 0) first_visit[key(composite_[pos])] = pos;
         anchors_.clear();
         auto outermost_free = [&](std::size_t a) {
             std::size_t best = composite_.size();
             double best_radial = -1.0;
-            for (std::int32_t j = 0; j < ring(a).count; ++j) {
-                const auto& at = visited[{a, j}];
-                if (at.size() != 1) continue; // bridge endpoint
-                const dvec3 d = position(composite_[at.front()]) - parent.center;
+            for (std::size_t v = key_of_ring[a]; v < key_of_ring[a + 1]; ++v) {
+                if (visits[v] != 1) continue; // bridge endpoint
+                const dvec3 d = position(composite_[first_visit[v]]) - parent.center;
                 const double radial = glm::length(d - glm::dot(d, parent.axis) * parent.axis);
-                if (radial > best_radial) best_radial = radial, best = at.front();
+                if (radial > best_radial) best_radial = radial, best = first_visit[v];
             }
             return best;
         };
@@ -398,9 +405,8 @@ public:
         std::rotate(composite_.begin(), composite_.begin() + static_cast<std::ptrdiff_t>(first),
                     composite_.end());
         const std::size_t size = composite_.size();
-        for (auto& [key, at] : visited)
-            for (std::size_t& pos : at)
-                pos = (pos + size - first) % size;
+        for (std::size_t& pos : first_visit)
+            pos = (pos + size - first) % size;
         anchors_.push_back(0);
         for (std::size_t a = 0; a < k; ++a)
             if (a != root && degree_[a] <= 1) anchors_.push_back(outermost_free(a)); // rotated
@@ -410,13 +416,14 @@ public:
         // inside, or the parent vertices fanned to both visits would meet (an edge with four
         // triangles). Position 0 is a single visit, so the gaps that wrap around are stabbed by
         // it; the others are open intervals (a, b), stabbed greedily by their right ends.
+        std::vector<std::pair<std::size_t, std::size_t>> repeated; // (key, position)
+        for (std::size_t pos = 0; pos < size; ++pos)
+            if (visits[key(composite_[pos])] > 1) repeated.emplace_back(key(composite_[pos]), pos);
+        std::sort(repeated.begin(), repeated.end());
         std::vector<std::pair<std::size_t, std::size_t>> gaps;
-        for (auto& [key, at] : visited) {
-            if (at.size() < 2) continue;
-            std::sort(at.begin(), at.end());
-            for (std::size_t i = 0; i + 1 < at.size(); ++i)
-                gaps.emplace_back(at[i], at[i + 1]);
-        }
+        for (std::size_t i = 0; i + 1 < repeated.size(); ++i)
+            if (repeated[i].first == repeated[i + 1].first)
+                gaps.emplace_back(repeated[i].second, repeated[i + 1].second);
         std::sort(gaps.begin(), gaps.end(), [](const auto& x, const auto& y) {
             return x.second != y.second ? x.second < y.second : x.first < y.first;
         });

@@ -299,21 +299,31 @@ public:
     // nearest vertices); wider fans bridge along the spanning tree of the ring centres.
     static constexpr std::size_t all_pairs_up_to = 48;
 
+    // Working space of plan() that the stitch does not need, shared by all the knots of a mesh
+    // (a tree has about as many knots as tips: allocating it per knot was a sixth of the direct
+    // method's time).
+    struct Scratch;
+
     explicit KnotStitcher(const std::vector<Ring>& rings) : rings_(rings) {}
 
     // Builds the spanning tree of the children's rings, the composite walk and its anchors;
     // returns the number of anchors (the least vertex count of the parent ring).
-    std::size_t plan(std::span<const std::int32_t> children, const Ring& parent) {
+    std::size_t plan(std::span<const std::int32_t> children, const Ring& parent,
+                     Scratch& scratch) {
         children_.assign(children.begin(), children.end());
         const std::size_t k = children_.size();
-        child_vertices_.resize(k);
-        for (std::size_t a = 0; a < k; ++a) {
-            const Ring& r = ring(a);
-            child_vertices_[a].resize(static_cast<std::size_t>(r.count));
-            for (std::int32_t j = 0; j < r.count; ++j)
-                child_vertices_[a][static_cast<std::size_t>(j)] = ring_vertex(r, j);
-        }
-        std::vector<Edge> candidates;
+        // The children's ring vertices, flat: ring a's are from first_vertex_[a] on.
+        first_vertex_.resize(k + 1);
+        first_vertex_[0] = 0;
+        for (std::size_t a = 0; a < k; ++a)
+            first_vertex_[a + 1] = first_vertex_[a] + static_cast<std::size_t>(ring(a).count);
+        child_vertices_.resize(first_vertex_[k]);
+        for (std::size_t a = 0; a < k; ++a)
+            for (std::int32_t j = 0; j < ring(a).count; ++j)
+                child_vertices_[first_vertex_[a] + static_cast<std::size_t>(j)] =
+                    ring_vertex(ring(a), j);
+        std::vector<Edge>& candidates = scratch.candidates;
+        candidates.clear();
         if (k <= all_pairs_up_to) {
             for (std::size_t a = 0; a < k; ++a)
                 for (std::size_t b = a + 1; b < k; ++b)
@@ -350,50 +360,52 @@ public:
             return x.ring_b < y.ring_b;
         });
         // Kruskal: the bridges are the shortest vertex-to-vertex links that join all rings.
-        std::vector<std::size_t> component(k);
+        std::vector<std::size_t>& component = scratch.component;
+        component.resize(k);
         std::iota(component.begin(), component.end(), std::size_t{0});
         auto find = [&](std::size_t x) {
             while (component[x] != x)
                 x = component[x] = component[component[x]];
             return x;
         };
-        edges_.clear();
-        degree_.assign(k, 0);
+        std::vector<Edge>& edges = scratch.edges;
+        std::vector<std::size_t>& degree = scratch.degree;
+        edges.clear();
+        degree.assign(k, 0);
         for (const Edge& e : candidates) {
             const std::size_t ra = find(e.ring_a), rb = find(e.ring_b);
             if (ra == rb) continue;
             component[ra] = rb;
-            edges_.push_back(e);
-            ++degree_[e.ring_a];
-            ++degree_[e.ring_b];
-            if (edges_.size() + 1 == k) break;
+            edges.push_back(e);
+            ++degree[e.ring_a];
+            ++degree[e.ring_b];
+            if (edges.size() + 1 == k) break;
         }
         // Walk root: the thickest leaf ring (lowest index on ties).
         std::size_t root = k;
         for (std::size_t a = 0; a < k; ++a)
-            if (degree_[a] <= 1 && (root == k || ring(a).radius > ring(root).radius)) root = a;
+            if (degree[a] <= 1 && (root == k || ring(a).radius > ring(root).radius)) root = a;
         composite_.clear();
-        walk(root);
+        walk(root, scratch);
 
         // Preferred anchors: one free vertex per leaf ring, the one farthest from the parent's
         // axis (where a parent vertex most naturally faces it). The walk root's comes first.
-        // Visits of every child ring vertex (flat key: the ring's first key + the local index):
-        // how many, and the first one's composite position.
-        std::vector<std::size_t> key_of_ring(k + 1, 0);
-        for (std::size_t a = 0; a < k; ++a)
-            key_of_ring[a + 1] = key_of_ring[a] + static_cast<std::size_t>(ring(a).count);
+        // Visits of every child ring vertex (by its flat index): how many, and the first one's
+        // composite position.
         auto key = [&](const Visit& v) {
-            return key_of_ring[v.ring] + static_cast<std::size_t>(v.local);
+            return first_vertex_[v.ring] + static_cast<std::size_t>(v.local);
         };
-        std::vector<std::uint32_t> visits(key_of_ring[k], 0);
-        std::vector<std::size_t> first_visit(key_of_ring[k], 0);
+        std::vector<std::uint32_t>& visits = scratch.visits;
+        std::vector<std::size_t>& first_visit = scratch.first_visit;
+        visits.assign(first_vertex_[k], 0);
+        first_visit.assign(first_vertex_[k], 0);
         for (std::size_t pos = 0; pos < composite_.size(); ++pos)
             if (visits[key(composite_[pos])]++ == 0) first_visit[key(composite_[pos])] = pos;
         anchors_.clear();
         auto outermost_free = [&](std::size_t a) {
             std::size_t best = composite_.size();
             double best_radial = -1.0;
-            for (std::size_t v = key_of_ring[a]; v < key_of_ring[a + 1]; ++v) {
+            for (std::size_t v = first_vertex_[a]; v < first_vertex_[a + 1]; ++v) {
                 if (visits[v] != 1) continue; // bridge endpoint
                 const dvec3 d = position(composite_[first_visit[v]]) - parent.center;
                 const double radial = glm::length(d - glm::dot(d, parent.axis) * parent.axis);
@@ -409,18 +421,20 @@ public:
             pos = (pos + size - first) % size;
         anchors_.push_back(0);
         for (std::size_t a = 0; a < k; ++a)
-            if (a != root && degree_[a] <= 1) anchors_.push_back(outermost_free(a)); // rotated
+            if (a != root && degree[a] <= 1) anchors_.push_back(outermost_free(a)); // rotated
         std::sort(anchors_.begin(), anchors_.end());
 
         // Every gap between two consecutive visits of one vertex must hold a parent step strictly
         // inside, or the parent vertices fanned to both visits would meet (an edge with four
         // triangles). Position 0 is a single visit, so the gaps that wrap around are stabbed by
         // it; the others are open intervals (a, b), stabbed greedily by their right ends.
-        std::vector<std::pair<std::size_t, std::size_t>> repeated; // (key, position)
+        auto& repeated = scratch.repeated; // (key, position)
+        repeated.clear();
         for (std::size_t pos = 0; pos < size; ++pos)
             if (visits[key(composite_[pos])] > 1) repeated.emplace_back(key(composite_[pos]), pos);
         std::sort(repeated.begin(), repeated.end());
-        std::vector<std::pair<std::size_t, std::size_t>> gaps;
+        auto& gaps = scratch.gaps;
+        gaps.clear();
         for (std::size_t i = 0; i + 1 < repeated.size(); ++i)
             if (repeated[i].first == repeated[i + 1].first)
                 gaps.emplace_back(repeated[i].second, repeated[i + 1].second);
@@ -535,13 +549,15 @@ private:
     const Ring& ring(std::size_t a) const { return rings_[static_cast<std::size_t>(children_[a])]; }
     std::int32_t vertex_of(const Visit& v) const { return ring(v.ring).first_vertex + v.local; }
     const dvec3& position(const Visit& v) const {
-        return child_vertices_[v.ring][static_cast<std::size_t>(v.local)];
+        return child_vertices_[first_vertex_[v.ring] + static_cast<std::size_t>(v.local)];
     }
 
     Edge nearest(std::size_t a, std::size_t b) const {
         Edge best{std::numeric_limits<double>::infinity(), a, b, 0, 0};
-        const auto& va = child_vertices_[a];
-        const auto& vb = child_vertices_[b];
+        const std::span<const dvec3> va(child_vertices_.data() + first_vertex_[a],
+                                        first_vertex_[a + 1] - first_vertex_[a]);
+        const std::span<const dvec3> vb(child_vertices_.data() + first_vertex_[b],
+                                        first_vertex_[b + 1] - first_vertex_[b]);
         for (std::size_t i = 0; i < va.size(); ++i)
             for (std::size_t j = 0; j < vb.size(); ++j) {
                 const double d = glm::distance(va[i], vb[j]);
@@ -555,19 +571,32 @@ private:
     // lands on and walked in its own vertex order. A bridge is crossed out of a vertex and back
     // to it, so the vertex is visited once more. An explicit stack: a fan of thousands of rings
     // may chain them deeper than the call stack allows.
-    void walk(std::size_t root) {
+    void walk(std::size_t root, Scratch& scratch) {
+        const std::vector<Edge>& edges_ = scratch.edges;
         const std::size_t k = children_.size(), none = edges_.size();
-        incident_.assign(k, {});
-        for (std::size_t e = 0; e < edges_.size(); ++e) {
-            incident_[edges_[e].ring_a].push_back(e);
-            incident_[edges_[e].ring_b].push_back(e);
+        // Each ring's bridges in edges_ order, flat: ring a's from incident_first[a] on.
+        std::vector<std::size_t>& incident_first = scratch.incident_first;
+        std::vector<std::size_t>& incident_ = scratch.incident;
+        incident_first.assign(k + 1, 0);
+        for (const Edge& e : edges_)
+            ++incident_first[e.ring_a + 1], ++incident_first[e.ring_b + 1];
+        for (std::size_t a = 0; a < k; ++a)
+            incident_first[a + 1] += incident_first[a];
+        incident_.resize(2 * edges_.size());
+        {
+            std::vector<std::size_t>& fill = scratch.fill;
+            fill.assign(incident_first.begin(), incident_first.end() - 1);
+            for (std::size_t e = 0; e < edges_.size(); ++e) {
+                incident_[fill[edges_[e].ring_a]++] = e;
+                incident_[fill[edges_[e].ring_b]++] = e;
+            }
         }
         struct Frame {
             std::size_t ring, from; // `from`: the bridge it was entered over (none for the root)
             std::int32_t entry, step;
             std::size_t next_edge; // into incident_[ring], for the vertex at `step`
         };
-        std::vector<Frame> stack;
+        std::vector<Frame> stack; // (allocated once per knot: the walk is not the cost)
         auto enter = [&](std::size_t a, std::size_t from, std::int32_t entry) {
             stack.push_back({a, from, entry, 0, 0});
             composite_.push_back({a, entry});
@@ -577,7 +606,9 @@ private:
             Frame& f = stack.back();
             const std::int32_t count = ring(f.ring).count;
             const std::int32_t local = (f.entry + f.step) % count;
-            const auto& incident = incident_[f.ring];
+            const std::span<const std::size_t> incident(
+                incident_.data() + incident_first[f.ring],
+                incident_first[f.ring + 1] - incident_first[f.ring]);
             std::size_t next = k, via = none;
             std::int32_t landing = 0;
             while (f.next_edge < incident.size() && next == k) {
@@ -615,12 +646,18 @@ private:
 
     const std::vector<Ring>& rings_;
     std::vector<std::int32_t> children_;
-    std::vector<std::vector<dvec3>> child_vertices_;
-    std::vector<Edge> edges_;
-    std::vector<std::vector<std::size_t>> incident_; // per ring: its bridges, in edges_ order
-    std::vector<std::size_t> degree_;
+    std::vector<std::size_t> first_vertex_; // child ring a's vertices: [first_vertex_[a], [a + 1])
+    std::vector<dvec3> child_vertices_;
     std::vector<Visit> composite_;
     std::vector<std::size_t> anchors_; // composite positions of the forced parent steps
+
+public:
+    struct Scratch {
+        std::vector<Edge> candidates, edges;
+        std::vector<std::size_t> component, degree, first_visit, incident_first, incident, fill;
+        std::vector<std::uint32_t> visits;
+        std::vector<std::pair<std::size_t, std::size_t>> repeated, gaps;
+    };
 };
 
 } // namespace
@@ -1288,6 +1325,7 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     std::vector<KnotStitcher> planned;
     std::vector<std::int32_t> plan_of(knots.size(), -1);
     planned.reserve(knots.size() - patches.size());
+    KnotStitcher::Scratch plan_scratch;
     for (auto knot = knots.rbegin(); knot != knots.rend(); ++knot) {
         if (((knots.rend() - knot) & 1023) == 0 && options.control.cancelled())
             throw CancelledError();
@@ -1301,7 +1339,7 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         const std::size_t leaves =
             planner.plan(std::span<const std::int32_t>(knot_children.data() + knot->first_child,
                                                        static_cast<std::size_t>(knot->child_count)),
-                         parent);
+                         parent, plan_scratch);
         parent.count = std::max(parent.count, static_cast<std::int32_t>(leaves));
     }
     // 5a. Long bands get extra rings (refined meshes only: the direct method stays the paper's,

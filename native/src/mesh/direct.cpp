@@ -299,9 +299,8 @@ public:
     // nearest vertices); wider fans bridge along the spanning tree of the ring centres.
     static constexpr std::size_t all_pairs_up_to = 48;
 
-    // Working space of plan() that the stitch does not need, shared by all the knots of a mesh
-    // (a tree has about as many knots as tips: allocating it per knot was a sixth of the direct
-    // method's time).
+    // Working space of plan() and stitch(), shared by all the knots of a mesh (a tree has about
+    // as many knots as tips: allocating it per knot was a sixth of the direct method's time).
     struct Scratch;
 
     explicit KnotStitcher(const std::vector<Ring>& rings) : rings_(rings) {}
@@ -451,13 +450,10 @@ public:
     }
 
     // Emits the knot's triangles; `parent` needs at least as many vertices as plan() returned.
-    void stitch(const Ring& parent, TriangleSink& sink) {
+    void stitch(const Ring& parent, TriangleSink& sink, Scratch& scratch) {
         const Ring& p = parent;
-        struct Anchor {
-            std::size_t position;
-            std::int64_t desired;
-        };
-        std::vector<Anchor> anchors;
+        std::vector<Anchor>& anchors = scratch.anchors;
+        anchors.clear();
         for (std::size_t at : anchors_) {
             const dvec3 d = position(composite_[at]) - p.center;
             const double angle = std::atan2(glm::dot(d, p.e2), glm::dot(d, p.e1));
@@ -469,7 +465,8 @@ public:
         // anchors' azimuths as the room left for the remaining anchors allows.
         const std::int64_t n = p.count;
         const auto m = static_cast<std::int64_t>(anchors.size());
-        std::vector<std::int64_t> parent_index(anchors.size());
+        std::vector<std::int64_t>& parent_index = scratch.parent_index;
+        parent_index.resize(anchors.size());
         parent_index[0] = anchors[0].desired;
         for (std::size_t r = 1; r < anchors.size(); ++r) {
             const std::int64_t previous = parent_index[r - 1];
@@ -489,7 +486,7 @@ public:
         auto pv = [&](std::int64_t j) {
             return p.first_vertex + static_cast<std::int32_t>(((j % n) + n) % n);
         };
-        std::vector<double> arc;
+        std::vector<double>& arc = scratch.arc;
         for (std::size_t r = 0; r < anchors.size(); ++r) {
             const bool last = r + 1 == anchors.size();
             const auto k0 = static_cast<std::int64_t>(anchors[r].position);
@@ -545,6 +542,15 @@ private:
         std::size_t ring;
         std::int32_t local;
     };
+    struct Frame { // a ring on the walk's stack
+        std::size_t ring, from; // `from`: the bridge it was entered over (none for the root)
+        std::int32_t entry, step;
+        std::size_t next_edge; // into the ring's bridges, for the vertex at `step`
+    };
+    struct Anchor { // a forced parent step of the stitch
+        std::size_t position;
+        std::int64_t desired;
+    };
 
     const Ring& ring(std::size_t a) const { return rings_[static_cast<std::size_t>(children_[a])]; }
     std::int32_t vertex_of(const Visit& v) const { return ring(v.ring).first_vertex + v.local; }
@@ -591,12 +597,8 @@ private:
                 incident_[fill[edges_[e].ring_b]++] = e;
             }
         }
-        struct Frame {
-            std::size_t ring, from; // `from`: the bridge it was entered over (none for the root)
-            std::int32_t entry, step;
-            std::size_t next_edge; // into incident_[ring], for the vertex at `step`
-        };
-        std::vector<Frame> stack; // (allocated once per knot: the walk is not the cost)
+        std::vector<Frame>& stack = scratch.walk;
+        stack.clear();
         auto enter = [&](std::size_t a, std::size_t from, std::int32_t entry) {
             stack.push_back({a, from, entry, 0, 0});
             composite_.push_back({a, entry});
@@ -657,6 +659,10 @@ public:
         std::vector<std::size_t> component, degree, first_visit, incident_first, incident, fill;
         std::vector<std::uint32_t> visits;
         std::vector<std::pair<std::size_t, std::size_t>> repeated, gaps;
+        std::vector<Frame> walk;
+        std::vector<Anchor> anchors; // stitch()
+        std::vector<std::int64_t> parent_index;
+        std::vector<double> arc;
     };
 };
 
@@ -1429,7 +1435,7 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         const Knot& knot = knots[k];
         if (plan_of[k] >= 0)
             planned[static_cast<std::size_t>(plan_of[k])].stitch(
-                rings[static_cast<std::size_t>(knot.parent_ring)], sink);
+                rings[static_cast<std::size_t>(knot.parent_ring)], sink, plan_scratch);
     }
     // The refined knots' patches: branch b's ring vertex k is the tube ring's vertex
     // patch_index(b, k) (the map is an involution), interior vertices follow the rings.

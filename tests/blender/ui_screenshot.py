@@ -7,8 +7,10 @@ Runs Blender with its window (under Xvfb, software OpenGL) and a scratch user fo
 the add-on zip, opens the grammar of the default species in a text editor, runs Generate through
 its interactive (modal, threaded) path, waits for the tree, clicks the sidebar's "Ramus" tab and
 saves a screenshot of the whole window. Before that it checks that Add > Mesh > Ramus Tree,
-invoked from the UI, starts from the add-on preferences' defaults. Exits non-zero when any step
-fails, the tree does not appear, the sidebar shows no stats, or the picture is blank.
+invoked from the UI, starts from the add-on preferences' defaults; after it, that Esc stops a
+long Generate (a tree of 13.6 M triangles) through the cancel flag, leaving no new object
+and "Cancelled" in the sidebar. Exits non-zero when any step fails, the tree does not appear,
+the sidebar shows no stats, the picture is blank, or Esc does not stop the growth.
 """
 import os
 import sys
@@ -177,7 +179,42 @@ def shoot():
           (OUT, image.size[0], image.size[1], distinct, stats.replace("\n", "; ")))
     if distinct < 8:
         fail("the screenshot is blank")
-    os._exit(0)
+    after(0.5, cancel_with_esc)
+
+
+def cancel_with_esc():
+    """A Generate that would take several seconds (Honda's tree at 18 steps, 13.6 M refined
+    triangles), stopped by an Esc key press as soon as the window's event loop runs again."""
+    props = bpy.context.scene.ramus
+    props.steps = 18
+    trees_before = sorted(o.name for o in bpy.data.objects if "ramus_tree" in o)
+    window, area = window_and_view3d()
+    with bpy.context.temp_override(window=window, area=area, region=region_of(area, 'WINDOW')):
+        result = bpy.ops.ramus.generate('INVOKE_DEFAULT')
+    if 'RUNNING_MODAL' not in result:
+        fail("the long Generate returned %s" % result)
+    started = time.monotonic()
+
+    def press_esc():
+        print("ui_screenshot: Esc pressed %.2f s after Generate" % (time.monotonic() - started))
+        x, y = area.x + area.width // 2, area.y + area.height // 2
+        window.event_simulate(type='ESC', value='PRESS', x=x, y=y)
+        window.event_simulate(type='ESC', value='RELEASE', x=x, y=y)
+        bpy.app.timers.register(guarded(wait_for_cancel), first_interval=0.2)
+
+    def wait_for_cancel():
+        if props.error != "Cancelled":
+            if time.monotonic() - started > TIMEOUT_S:
+                fail("Esc did not stop Generate within %.0f s (error %r, stats %r)"
+                     % (TIMEOUT_S, props.error, props.stats))
+            return 0.2
+        trees_after = sorted(o.name for o in bpy.data.objects if "ramus_tree" in o)
+        if trees_after != trees_before:
+            fail("a cancelled Generate left objects: %s -> %s" % (trees_before, trees_after))
+        print("ui_screenshot: Esc stopped Generate after %.1f s; no object added"
+              % (time.monotonic() - started))
+        os._exit(0)
+    after(0.05, press_esc)
 
 
 after(1.0, setup)

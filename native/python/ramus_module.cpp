@@ -11,8 +11,8 @@
 #include "ramus/error.hpp"
 #include "ramus/limits.hpp"
 #include "ramus/lsystem.hpp"
-#include "ramus/turtle.hpp"
 #include "ramus/pipeline.hpp"
+#include "ramus/turtle.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -754,7 +754,6 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
     if (failure.kind != Failure::Kind::none) return raise(st, failure);
     return result_dict(st, result);
 }
-
 
 // ---------------------------------------------------------------------------------------------
 // skeleton(): the turtle's node tree (what the mesher meshes), for other mesher tools such as

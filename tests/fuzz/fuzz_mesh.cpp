@@ -15,8 +15,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const int resolution = 3 + static_cast<int>(size % 14);
     const bool refine = (size / 14) % 4 != 0; // mostly the default, refined knots
     try {
-        const auto grammar = ramus::Grammar::parse(ramus::fuzz::as_text(data, size),
-                                                   "fuzz.l", nullptr, ramus::fuzz::small_limits());
+        const auto grammar = ramus::Grammar::parse(ramus::fuzz::as_text(data, size), "fuzz.l",
+                                                   nullptr, ramus::fuzz::small_limits());
         const auto options = ramus::fuzz::small_derivation(grammar);
         const auto derivation = ramus::derive(grammar, options);
         const auto drawn = ramus::drawn_word(grammar, derivation.word, options);
@@ -29,9 +29,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         mesh_options.resolution = resolution;
         mesh_options.refine = refine;
         mesh_options.max_triangles = 60'000;
-        // One thread: the mesh is the same for any count (MeshRefine.ThreadCountDoesNotChangeTheMesh,
-        // and a ThreadSanitizer run), while two threads bumping libFuzzer's shared coverage
-        // counters ran one refined input 18x slower (74 s) than one thread did.
+        // One thread: the mesh is the same for any count
+        // (MeshRefine.ThreadCountDoesNotChangeTheMesh, and a ThreadSanitizer run), while two
+        // threads bumping libFuzzer's shared coverage counters ran one refined input 18x slower (74
+        // s) than one thread did.
         mesh_options.threads = 1;
         ramus::MeshStats stats;
         const auto mesh = ramus::mesh_direct(skeleton, mesh_options, &stats);

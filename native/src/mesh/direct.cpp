@@ -12,10 +12,10 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <exception>
-#include <functional>
 #include <cmath>
 #include <cstdio>
+#include <exception>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <span>
@@ -307,8 +307,7 @@ public:
 
     // Builds the spanning tree of the children's rings, the composite walk and its anchors;
     // returns the number of anchors (the least vertex count of the parent ring).
-    std::size_t plan(std::span<const std::int32_t> children, const Ring& parent,
-                     Scratch& scratch) {
+    std::size_t plan(std::span<const std::int32_t> children, const Ring& parent, Scratch& scratch) {
         children_.assign(children.begin(), children.end());
         const std::size_t k = children_.size();
         // The children's ring vertices, flat: ring a's are from first_vertex_[a] on.
@@ -542,12 +541,14 @@ private:
         std::size_t ring;
         std::int32_t local;
     };
-    struct Frame { // a ring on the walk's stack
+    // A ring on the walk's stack.
+    struct Frame {
         std::size_t ring, from; // `from`: the bridge it was entered over (none for the root)
         std::int32_t entry, step;
         std::size_t next_edge; // into the ring's bridges, for the vertex at `step`
     };
-    struct Anchor { // a forced parent step of the stitch
+    // A forced parent step of the stitch.
+    struct Anchor {
         std::size_t position;
         std::int64_t desired;
     };
@@ -608,9 +609,9 @@ private:
             Frame& f = stack.back();
             const std::int32_t count = ring(f.ring).count;
             const std::int32_t local = (f.entry + f.step) % count;
-            const std::span<const std::size_t> incident(
-                incident_.data() + incident_first[f.ring],
-                incident_first[f.ring + 1] - incident_first[f.ring]);
+            const std::span<const std::size_t> incident(incident_.data() + incident_first[f.ring],
+                                                        incident_first[f.ring + 1] -
+                                                            incident_first[f.ring]);
             std::size_t next = k, via = none;
             std::int32_t landing = 0;
             while (f.next_edge < incident.size() && next == k) {
@@ -674,8 +675,8 @@ namespace {
 // thread) taking knots in small chunks: the result does not depend on the thread count or on
 // which thread built what. Returns per knot whether a construction fitted (build_knot threw
 // nothing); out-of-memory and cancellation are rethrown on the calling thread.
-std::vector<char> build_patches(std::vector<BuiltPatch>& inputs, const knot::KnotOptions& knot_options,
-                                const MeshOptions& options) {
+std::vector<char> build_patches(std::vector<BuiltPatch>& inputs,
+                                const knot::KnotOptions& knot_options, const MeshOptions& options) {
     std::vector<char> ok(inputs.size(), 0);
     std::atomic<std::size_t> next_chunk{0};
     std::atomic<bool> stop{false};

@@ -138,9 +138,8 @@ bool in_cone(const dvec3& t, const dvec3& u1, const dvec3& u2, const dvec3& n) {
 
 // Triangles ta = (v, a1, a2) and tb = (v, b1, b2) (vertices in their own cyclic order) meeting
 // only at v: do they overlap beyond v?
-bool vertex_pair_intersects(const Triangle& ta, const Triangle& tb, const dvec3& v,
-                            const dvec3& a1, const dvec3& a2, const dvec3& b1, const dvec3& b2,
-                            double tolerance) {
+bool vertex_pair_intersects(const Triangle& ta, const Triangle& tb, const dvec3& v, const dvec3& a1,
+                            const dvec3& a2, const dvec3& b1, const dvec3& b2, double tolerance) {
     const dvec3 na = glm::normalize(glm::cross(a1 - v, a2 - v));
     const dvec3 nb = glm::normalize(glm::cross(b1 - v, b2 - v));
     const dvec3 line = glm::cross(na, nb);
@@ -236,7 +235,6 @@ bool pair_intersects(const Triangle& a, const Triangle& b, double tolerance,
                                   b.p[static_cast<std::size_t>((jb + 1) % 3)],
                                   b.p[static_cast<std::size_t>((jb + 2) % 3)], tolerance);
 }
-
 
 // Certifies vertex stars, which replaces most pair tests: two triangles that share exactly one
 // vertex v meet in a convex set containing v, so if they overlap at all they overlap right next to

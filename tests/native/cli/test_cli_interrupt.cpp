@@ -71,9 +71,9 @@ std::string heavy_grammar() {
 
 TEST(CliInterrupt, MeshStopsWithStatus130) {
     const std::string grammar = heavy_grammar();
-    const auto r = interrupt_after(
-        {"mesh", grammar, "--max-triangles", "1000000000", "-o", "/dev/null.ply"},
-        std::chrono::milliseconds(400));
+    const auto r =
+        interrupt_after({"mesh", grammar, "--max-triangles", "1000000000", "-o", "/dev/null.ply"},
+                        std::chrono::milliseconds(400));
     fs::remove(grammar);
     EXPECT_EQ(r.status, 130) << r.err;
     EXPECT_NE(r.err.find("interrupted"), std::string::npos) << r.err;

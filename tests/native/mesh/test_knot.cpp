@@ -364,8 +364,12 @@ TEST(Knot, LocalCheckJudgesCoplanarTriangles) {
         KnotPatch patch;
         patch.ring_offset = {0.2, 0.2};
         const dvec3 far(50.0, 0.0, 0.0); // away from the rings and their bands
-        patch.interior = {far, far + dvec3(1, 0, 0), far + dvec3(0, 1, 0), far + shift,
-                          far + shift + dvec3(size, 0, 0), far + shift + dvec3(0, size, 0)};
+        patch.interior = {far,
+                          far + dvec3(1, 0, 0),
+                          far + dvec3(0, 1, 0),
+                          far + shift,
+                          far + shift + dvec3(size, 0, 0),
+                          far + shift + dvec3(0, size, 0)};
         const auto v = [](int i) { return knot::VertexRef{knot::VertexRef::interior_ring, i}; };
         patch.triangles = {{v(0), v(1), v(2)}, {v(3), v(4), v(5)}};
         return knot::patch_self_intersects(dvec3(0.0), branches, patch);

@@ -34,7 +34,6 @@ constexpr double size_growth = 0.35;
 // Refinement budget: a patch that would need more triangles than this keeps its flips only.
 constexpr std::size_t max_faces = 40000;
 
-
 using Face = std::array<std::int32_t, 3>;
 
 std::uint64_t edge_key(std::int32_t u, std::int32_t v) {

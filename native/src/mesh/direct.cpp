@@ -212,9 +212,6 @@ void link_band(std::vector<Ring>& rings, std::vector<Band>& bands, std::int32_t 
 // shape and each piece keeps the band's crossing clearance. Extra rings are appended to `rings`
 // (ring indices stay valid) and chained by new bands.
 void split_long_bands(std::vector<Ring>& rings, std::vector<Band>& bands) {
-    auto add_band = [&](std::int32_t lower, std::int32_t upper) {
-        link_band(rings, bands, lower, upper);
-    };
     std::vector<double> cuts;
     for (std::size_t b = 0, band_count = bands.size(); b < band_count; ++b) {
         const Ring lower = rings[static_cast<std::size_t>(bands[b].lower)];
@@ -232,18 +229,21 @@ void split_long_bands(std::vector<Ring>& rings, std::vector<Band>& bands) {
         // aspect is then lowered (bisection) until the pieces end exactly at the far ring, so
         // no short remainder is left (a short band between similar rings is a sliver too).
         const double slope = e_upper - e_lower; // edge change over the whole band
+        // The next cut (as a share of the band) after the one at t, for pieces of `aspect`.
+        auto step = [&](double aspect, double t) {
+            return t + aspect * (e_lower + t * slope) / (length - aspect * std::min(slope, 0.0));
+        };
         auto reach = [&](double aspect, std::int64_t steps, std::vector<double>* out) {
             double t = 0.0;
             for (std::int64_t k = 0; k < steps; ++k) {
-                t += aspect * (e_lower + t * slope) / (length - aspect * std::min(slope, 0.0));
+                t = step(aspect, t);
                 if (out && k + 1 < steps) out->push_back(t);
             }
             return t;
         };
         std::int64_t pieces = 0;
         for (double t = 0.0; t < 1.0 && pieces < max_band_pieces; ++pieces)
-            t += max_band_aspect * (e_lower + t * slope) /
-                 (length - max_band_aspect * std::min(slope, 0.0));
+            t = step(max_band_aspect, t);
         if (pieces < 2) continue;
         double low = 0.0, high = max_band_aspect;
         for (int it = 0; it < 60; ++it) {
@@ -274,11 +274,11 @@ void split_long_bands(std::vector<Ring>& rings, std::vector<Band>& bands) {
                 bands[b].upper = index; // the first piece keeps the band's index
                 rings[static_cast<std::size_t>(index)].in_band = static_cast<std::int32_t>(b);
             } else {
-                add_band(below, index);
+                link_band(rings, bands, below, index);
             }
             below = index;
         }
-        add_band(below, top);
+        link_band(rings, bands, below, top);
     }
 }
 
@@ -579,23 +579,23 @@ private:
     // to it, so the vertex is visited once more. An explicit stack: a fan of thousands of rings
     // may chain them deeper than the call stack allows.
     void walk(std::size_t root, Scratch& scratch) {
-        const std::vector<Edge>& edges_ = scratch.edges;
-        const std::size_t k = children_.size(), none = edges_.size();
-        // Each ring's bridges in edges_ order, flat: ring a's from incident_first[a] on.
+        const std::vector<Edge>& edges = scratch.edges;
+        const std::size_t k = children_.size(), none = edges.size();
+        // Each ring's bridges in `edges` order, flat: ring a's from incident_first[a] on.
         std::vector<std::size_t>& incident_first = scratch.incident_first;
-        std::vector<std::size_t>& incident_ = scratch.incident;
+        std::vector<std::size_t>& bridges = scratch.incident;
         incident_first.assign(k + 1, 0);
-        for (const Edge& e : edges_)
+        for (const Edge& e : edges)
             ++incident_first[e.ring_a + 1], ++incident_first[e.ring_b + 1];
         for (std::size_t a = 0; a < k; ++a)
             incident_first[a + 1] += incident_first[a];
-        incident_.resize(2 * edges_.size());
+        bridges.resize(2 * edges.size());
         {
             std::vector<std::size_t>& fill = scratch.fill;
             fill.assign(incident_first.begin(), incident_first.end() - 1);
-            for (std::size_t e = 0; e < edges_.size(); ++e) {
-                incident_[fill[edges_[e].ring_a]++] = e;
-                incident_[fill[edges_[e].ring_b]++] = e;
+            for (std::size_t e = 0; e < edges.size(); ++e) {
+                bridges[fill[edges[e].ring_a]++] = e;
+                bridges[fill[edges[e].ring_b]++] = e;
             }
         }
         std::vector<Frame>& stack = scratch.walk;
@@ -609,7 +609,7 @@ private:
             Frame& f = stack.back();
             const std::int32_t count = ring(f.ring).count;
             const std::int32_t local = (f.entry + f.step) % count;
-            const std::span<const std::size_t> incident(incident_.data() + incident_first[f.ring],
+            const std::span<const std::size_t> incident(bridges.data() + incident_first[f.ring],
                                                         incident_first[f.ring + 1] -
                                                             incident_first[f.ring]);
             std::size_t next = k, via = none;
@@ -617,7 +617,7 @@ private:
             while (f.next_edge < incident.size() && next == k) {
                 const std::size_t e = incident[f.next_edge++];
                 if (e == f.from) continue;
-                const Edge& edge = edges_[e];
+                const Edge& edge = edges[e];
                 if (edge.ring_a == f.ring && edge.vertex_a == local) {
                     next = edge.ring_b;
                     landing = edge.vertex_b;
@@ -729,6 +729,16 @@ std::vector<char> build_patches(std::vector<BuiltPatch>& inputs,
     return ok;
 }
 
+// The triangle limit's error: `what` the count is (the early estimate or the exact total).
+LimitError too_many_triangles(const std::string& what, std::uint64_t count,
+                              const MeshOptions& options) {
+    return LimitError("triangles in the mesh", options.max_triangles,
+                      what + " " + std::to_string(count) +
+                          "; raise the limit with --max-triangles (Python: max_triangles=) or "
+                          "lower --resolution",
+                      "max_triangles");
+}
+
 Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
     MeshStats stats;
     const std::size_t node_count = skeleton.size();
@@ -780,11 +790,7 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                 2 * static_cast<std::uint64_t>(ring_count_for(r, max_radius, options.resolution));
         }
         if (band_triangles > options.max_triangles)
-            throw LimitError("triangles in the mesh", options.max_triangles,
-                             "the tree's segments alone make " + std::to_string(band_triangles) +
-                                 "; raise the limit with --max-triangles (Python: "
-                                 "max_triangles=) or lower --resolution",
-                             "max_triangles");
+            throw too_many_triangles("the tree's segments alone make", band_triangles, options);
     }
 
     // 2. The cleaned tree: zero-length segments merged into their parent (their children move up
@@ -1036,9 +1042,6 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     // Refinement: the ring each knot child's tube starts from (-1 elsewhere).
     std::vector<std::int32_t> start_ring_of(options.refine ? node_count : 0, -1);
     rings.reserve(node_count + node_count / 8 + 1);
-    auto add_band = [&](std::int32_t lower, std::int32_t upper) {
-        link_band(rings, bands, lower, upper);
-    };
     for (const std::size_t i : order) {
         if ((i & 4095) == 0 && options.control.cancelled()) throw CancelledError();
         if (representative[i] != static_cast<NodeId>(i)) continue;
@@ -1092,7 +1095,7 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
             turn.e2 = glm::cross(turn.axis, turn.e1);
             lower = static_cast<std::int32_t>(rings.size());
             rings.push_back(turn);
-            add_band(parent_ring, lower);
+            link_band(rings, bands, parent_ring, lower);
             below = turn;
         }
         const bool starts_at_knot = options.refine && !continues_branch;
@@ -1117,7 +1120,7 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         ring.e2 = glm::cross(ring.axis, ring.e1);
         ring_of[i] = static_cast<std::int32_t>(rings.size());
         rings.push_back(ring);
-        if (continues_branch || starts_at_knot) add_band(lower, ring_of[i]);
+        if (continues_branch || starts_at_knot) link_band(rings, bands, lower, ring_of[i]);
     }
 
     // Contour planes: the bisector ("miter") of the two tube directions where a band continues
@@ -1359,9 +1362,6 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
             ring.first_vertex = static_cast<std::int32_t>(std::min<std::int64_t>(next, INT32_MAX));
             next += ring.count;
         }
-        if (next > INT32_MAX / 2)
-            throw LimitError("max_vertices", static_cast<std::uint64_t>(next),
-                             "lower --resolution");
         std::int64_t interior = 0;
         for (const BuiltPatch& built : patches)
             interior += static_cast<std::int64_t>(built.patch.interior.size());
@@ -1405,7 +1405,7 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     for (const BuiltPatch& built : patches)
         triangle_total += built.patch.triangles.size();
     for (std::size_t k = 0; k < knots.size(); ++k) {
-        if (refined[k] || knots[k].child_count == 0) continue;
+        if (plan_of[k] < 0) continue; // a patch's knot, or wrapped tips capped as a tip
         const Knot& knot = knots[k];
         triangle_total +=
             static_cast<std::uint64_t>(rings[static_cast<std::size_t>(knot.parent_ring)].count) +
@@ -1417,11 +1417,7 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                     .count);
     }
     if (triangle_total > options.max_triangles)
-        throw LimitError("triangles in the mesh", options.max_triangles,
-                         "the mesh would have " + std::to_string(triangle_total) +
-                             "; raise the limit with --max-triangles (Python: max_triangles=) "
-                             "or lower --resolution",
-                         "max_triangles");
+        throw too_many_triangles("the mesh would have", triangle_total, options);
     if (vertices.size() + caps > static_cast<std::size_t>(INT32_MAX))
         throw LimitError("max_vertices", vertices.size() + caps, "lower --resolution");
 

@@ -76,7 +76,8 @@ int corner(const Face& f, std::int32_t v) {
     return f[0] == v ? 0 : f[1] == v ? 1 : 2;
 }
 
-// One pass of flips that raise the smaller minimum angle of two nearly coplanar faces.
+// One pass of flips that raise the smaller minimum angle of two nearly coplanar faces, never
+// across a ring edge (the tube is beyond it) and moving no vertex (mesh_detail::flip_improves).
 bool flip_pass(Work& w) {
     bool any = false;
     for (std::size_t f = 0; f < w.faces.size(); ++f) {
@@ -191,7 +192,74 @@ void relax(Work& w, const Surface& surface, std::vector<std::int32_t>& hint, int
     }
 }
 
+// The patch as flat vertices (rings first, then interior) and faces, for the flips and the splits.
+// Ring vertices are fixed; the patch's own interior vertices too unless `move_built`, except the
+// free points (wrapped tips), which never move.
+struct PatchWork {
+    Work w;
+    std::vector<std::int32_t> ring_first;
+    std::int32_t first_interior = 0;
+
+    PatchWork(const dvec3& centre, std::span<const KnotBranch> branches, const KnotPatch& patch,
+              bool move_built)
+        : ring_first(branches.size()) {
+        for (std::size_t b = 0; b < branches.size(); ++b) {
+            ring_first[b] = static_cast<std::int32_t>(w.p.size());
+            for (int k = 0; k < branches[b].vertices; ++k) {
+                w.p.push_back(
+                    patch_vertex(centre, branches, patch, {static_cast<std::int32_t>(b), k}));
+                w.fixed.push_back(1);
+            }
+        }
+        first_interior = static_cast<std::int32_t>(w.p.size());
+        for (std::size_t i = 0; i < patch.interior.size(); ++i) {
+            w.p.push_back(patch.interior[i]);
+            w.fixed.push_back(!move_built ||
+                              (i < patch.interior_point.size() && patch.interior_point[i] >= 0));
+        }
+        for (const auto& t : patch.triangles)
+            w.faces.push_back({id_of(t[0]), id_of(t[1]), id_of(t[2])});
+    }
+    std::int32_t id_of(VertexRef v) const {
+        return v.ring == VertexRef::interior_ring
+                   ? first_interior + v.index
+                   : ring_first[static_cast<std::size_t>(v.ring)] + v.index;
+    }
+    VertexRef ref_of(std::int32_t id) const {
+        if (id >= first_interior) return VertexRef{VertexRef::interior_ring, id - first_interior};
+        std::size_t b = 0;
+        while (b + 1 < ring_first.size() && ring_first[b + 1] <= id)
+            ++b;
+        return VertexRef{static_cast<std::int32_t>(b), id - ring_first[b]};
+    }
+    // `patch` with this work's interior vertices and faces.
+    KnotPatch to_patch(const KnotPatch& patch) const {
+        KnotPatch out = patch;
+        out.interior.assign(w.p.begin() + first_interior, w.p.end());
+        out.triangles.clear();
+        for (const Face& f : w.faces)
+            out.triangles.push_back({ref_of(f[0]), ref_of(f[1]), ref_of(f[2])});
+        return out;
+    }
+};
+
 } // namespace
+
+bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
+                          KnotPatch& patch) {
+    PatchWork work(centre, branches, patch, false);
+    work.w.index();
+    bool flipped = false;
+    // Each flip raises the pair's minimum angle strictly, so passes terminate; the cap only
+    // bounds the cost on large patches.
+    for (int pass = 0; pass < 8 && flip_pass(work.w); ++pass)
+        flipped = true;
+    if (!flipped) return false;
+    KnotPatch result = work.to_patch(patch);
+    if (patch_self_intersects(centre, branches, result)) return false;
+    patch = std::move(result);
+    return true;
+}
 
 namespace {
 
@@ -200,28 +268,8 @@ namespace {
 // (otherwise only the new ones do).
 bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, KnotPatch& patch,
                  int relaxation, bool move_built) {
-    Work w;
-    std::vector<std::int32_t> ring_first(branches.size());
-    for (std::size_t b = 0; b < branches.size(); ++b) {
-        ring_first[b] = static_cast<std::int32_t>(w.p.size());
-        for (int k = 0; k < branches[b].vertices; ++k) {
-            w.p.push_back(patch_vertex(centre, branches, patch, {static_cast<std::int32_t>(b), k}));
-            w.fixed.push_back(1);
-        }
-    }
-    const auto first_interior = static_cast<std::int32_t>(w.p.size());
-    for (std::size_t i = 0; i < patch.interior.size(); ++i) {
-        w.p.push_back(patch.interior[i]);
-        w.fixed.push_back(!move_built ||
-                          (i < patch.interior_point.size() && patch.interior_point[i] >= 0));
-    }
-    auto id_of = [&](VertexRef v) {
-        return v.ring == VertexRef::interior_ring
-                   ? first_interior + v.index
-                   : ring_first[static_cast<std::size_t>(v.ring)] + v.index;
-    };
-    for (const auto& t : patch.triangles)
-        w.faces.push_back({id_of(t[0]), id_of(t[1]), id_of(t[2])});
+    PatchWork work(centre, branches, patch, move_built);
+    Work& w = work.w;
     const double before = w.worst();
     if (!(before < pi / 180.0)) return false;
     Surface surface;
@@ -317,18 +365,7 @@ bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, Knot
     }
     if (!(w.worst() > before)) return false;
 
-    KnotPatch refined = patch;
-    refined.interior.assign(w.p.begin() + first_interior, w.p.end());
-    refined.triangles.clear();
-    auto ref_of = [&](std::int32_t id) {
-        if (id >= first_interior) return VertexRef{VertexRef::interior_ring, id - first_interior};
-        std::size_t b = 0;
-        while (b + 1 < ring_first.size() && ring_first[b + 1] <= id)
-            ++b;
-        return VertexRef{static_cast<std::int32_t>(b), id - ring_first[b]};
-    };
-    for (const Face& f : w.faces)
-        refined.triangles.push_back({ref_of(f[0]), ref_of(f[1]), ref_of(f[2])});
+    KnotPatch refined = work.to_patch(patch);
     if (patch_self_intersects(centre, branches, refined)) return false;
     patch = std::move(refined);
     return true;

@@ -55,6 +55,10 @@ enum class KnotKind : std::uint8_t {
 };
 const char* to_string(KnotKind kind);
 
+// The quality contract's floor on triangle angles (1 degree, in radians): patches under it get the
+// flips and the refinement.
+inline constexpr double angle_floor = 0.017453292519943295;
+
 struct KnotOptions {
     // Spacing of the inserted contours, relative to the smallest child radius (paper §2.3).
     double interval = 0.25;

@@ -71,29 +71,6 @@ double hull_fit_scale(std::span<const KnotBranch> branches) {
     return scale;
 }
 
-} // namespace
-
-namespace {
-
-KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
-                      const KnotOptions& options, std::span<const dvec3> free_points);
-
-} // namespace
-
-KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
-                     const KnotOptions& options, std::span<const dvec3> free_points) {
-    KnotPatch patch = build_patch(centre, branches, options, free_points);
-    // Only patches under the contract's 1 degree floor: both stages cost a local check.
-    if (options.improve_angles &&
-        patch_has_angle_below(centre, branches, patch, 0.017453292519943295)) {
-        patch.smoothed = improve_patch_angles(centre, branches, patch);
-        patch.remeshed = refine_patch_angles(centre, branches, patch);
-    }
-    return patch;
-}
-
-namespace {
-
 KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
                       const KnotOptions& options, std::span<const dvec3> free_points) {
     validate(branches, free_points);
@@ -128,5 +105,16 @@ KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
 }
 
 } // namespace
+
+KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
+                     const KnotOptions& options, std::span<const dvec3> free_points) {
+    KnotPatch patch = build_patch(centre, branches, options, free_points);
+    // Only patches under the contract's 1 degree floor: both stages cost a local check.
+    if (options.improve_angles && patch_has_angle_below(centre, branches, patch, angle_floor)) {
+        patch.smoothed = improve_patch_angles(centre, branches, patch);
+        patch.remeshed = refine_patch_angles(centre, branches, patch);
+    }
+    return patch;
+}
 
 } // namespace ramus::knot

@@ -271,7 +271,7 @@ bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, Knot
     PatchWork work(centre, branches, patch, move_built);
     Work& w = work.w;
     const double before = w.worst();
-    if (!(before < pi / 180.0)) return false;
+    if (!(before < angle_floor)) return false;
     Surface surface;
     surface.corners = w.faces;
     surface.faces_of.resize(w.p.size());

@@ -651,17 +651,17 @@ INSTANTIATE_TEST_SUITE_P(Abop, RefinedGrammarTrees, ::testing::ValuesIn(grammar_
                              return n + "_" + std::to_string(info.index);
                          });
 
-} // namespace
-} // namespace ramus::test
-namespace ramus::test {
-namespace {
+// A species of the add-on, parsed.
+Grammar species_grammar(const std::string& file) {
+    return Grammar::parse(
+        read_file(std::string(RAMUS_TEST_DATA) + "/../../addon/ramus/species/" + file), file);
+}
 
 // The knot patches are built on several threads into fixed slots: the mesh must not depend on the
 // thread count (the stochastic tree has knots of every kind, including wrapped tips).
 TEST(MeshRefine, ThreadCountDoesNotChangeTheMesh) {
-    const std::string species = std::string(RAMUS_TEST_DATA) + "/../../addon/ramus/species/";
     for (const char* id : {"abop_2_6a.l", "stochastic_tree.l"}) {
-        const Grammar grammar = Grammar::parse(read_file(species + id), id);
+        const Grammar grammar = species_grammar(id);
         GrowOptions options;
         options.derive.steps = 10;
         options.threads = 1;
@@ -679,16 +679,10 @@ TEST(MeshRefine, ThreadCountDoesNotChangeTheMesh) {
     }
 }
 
-} // namespace
-} // namespace ramus::test
-namespace ramus::test {
-namespace {
-
 // Cancelling while the patch threads run: grow() throws CancelledError on the calling thread (the
 // workers stop taking knots; nothing is left running or half-written).
 TEST(MeshRefine, CancelWhileBuildingPatches) {
-    const std::string species = std::string(RAMUS_TEST_DATA) + "/../../addon/ramus/species/";
-    const Grammar grammar = Grammar::parse(read_file(species + "abop_2_6a.l"), "abop_2_6a.l");
+    const Grammar grammar = species_grammar("abop_2_6a.l");
     std::atomic<bool> cancel{false};
     GrowOptions options;
     options.derive.steps = 15; // seconds of refinement: the flag comes long before the end

@@ -255,6 +255,13 @@ def plots(results, images):
         return []
     os.makedirs(images, exist_ok=True)
     made = []
+
+    def save(fig, name):
+        fig.tight_layout()
+        fig.savefig(os.path.join(images, name), dpi=110)
+        plt.close(fig)
+        made.append(name)
+
     series = pipeline_series(results)
     if series:
         fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -273,10 +280,7 @@ def plots(results, images):
         ax.set_title("Ramus: time against tree size (log-log)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(os.path.join(images, "bench_scaling_time.png"), dpi=110)
-        plt.close(fig)
-        made.append("bench_scaling_time.png")
+        save(fig, "bench_scaling_time.png")
 
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
         for key, rows in series.items():
@@ -294,10 +298,7 @@ def plots(results, images):
         a1.legend(fontsize=7)
         a1.set_title("cost per triangle (flat = linear)")
         a2.set_title("memory per triangle")
-        fig.tight_layout()
-        fig.savefig(os.path.join(images, "bench_scaling_per_triangle.png"), dpi=110)
-        plt.close(fig)
-        made.append("bench_scaling_per_triangle.png")
+        save(fig, "bench_scaling_per_triangle.png")
 
     data = load(results, "blender.json")
     if data and data.get("skin"):
@@ -325,10 +326,7 @@ def plots(results, images):
             a.legend(fontsize=7)
         a1.set_title("Skin modifier vs Ramus (one Blender process)")
         a2.set_title("speed-up")
-        fig.tight_layout()
-        fig.savefig(os.path.join(images, "bench_skin.png"), dpi=110)
-        plt.close(fig)
-        made.append("bench_skin.png")
+        save(fig, "bench_skin.png")
     return made
 
 

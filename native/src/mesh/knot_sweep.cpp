@@ -120,6 +120,7 @@ public:
         axis_x_ =
             glm::normalize(glm::cross(s, std::abs(s.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0)));
         axis_y_ = glm::cross(s, axis_x_);
+        shortest_edge_ = shortest_edge(0.0);
     }
 
     VertexRef interior(const dvec3& p) {
@@ -259,7 +260,7 @@ public:
                 sorted[v] = vertices[by_angle[v].second];
             vertices = std::move(sorted);
         }
-        if (!last) merge_close_crossings(vertices, level.kernel, drop_fraction * shortest_edge(h));
+        if (!last) merge_close_crossings(vertices, level.kernel, drop_fraction * shortest_edge_);
         if (vertices.size() < 3) return false;
         // Star-shaped, counter-clockwise, and the ellipse labels change exactly at crossings.
         for (std::size_t v = 0; v < vertices.size(); ++v) {
@@ -293,7 +294,7 @@ public:
         return true;
     }
 
-    // The shortest edge of the two sample polygons (they only translate with h).
+    // The shortest edge of the two sample polygons (they only translate with h: computed once).
     double shortest_edge(double h) const {
         double shortest = std::numeric_limits<double>::infinity();
         for (const Child& ch : children_) {
@@ -476,6 +477,7 @@ private:
     static constexpr VertexRef interior_ref_pending{VertexRef::interior_ring, -1};
     std::span<const KnotBranch> branches_;
     dvec3 s_, axis_x_, axis_y_;
+    double shortest_edge_ = 0.0;
     const Child (&children_)[2];
     KnotPatch& out_;
 };

@@ -68,9 +68,6 @@ struct KnotOptions {
     // Children making a larger angle with the parent's axis go to the hull construction.
     double sweep_max_angle_deg = 72.0;
     bool allow_sweep = true;
-    // Smooth the hull core (subdivision + fairing), accepted only while the local check passes.
-    // Reserved: not implemented (see docs/algorithm.md).
-    bool smooth_hull = true;
     // Flip nearly flat diagonals of the finished patch to raise its minimum angles, kept only
     // while the local check passes (improve_patch_angles).
     bool improve_angles = true;

@@ -163,12 +163,18 @@ def ramus_mesh(fill_mesh, grow):
     return grow_and_transfer
 
 
-def transfer_breakdown(tree, core_edges):
+def transfer_breakdown(tree, core_edges, set_ints=None):
     """fill_mesh's steps timed one by one (Blender 3.4 API), in seconds: with the core's edges and
-    corner starts (what fill_mesh does) or Blender's own path (update(calc_edges=True))."""
+    corner starts and fill_mesh's exactly signed int buffers (`set_ints`, what fill_mesh does), or
+    Blender's own path (update(calc_edges=True), a Python range and signed buffers throughout, what
+    fill_mesh did before `grow(edges=True)`)."""
     n, t = tree["vertex_count"], tree["triangle_count"]
     mesh = bpy.data.meshes.new("transfer")
     steps = {}
+    if set_ints is None:
+        def set_ints(collection, _item_type, name, values):
+            collection.foreach_set(name, values)
+    loop, polygon = bpy.types.MeshLoop, bpy.types.MeshPolygon
 
     def step(name, fn):
         s = time.perf_counter()
@@ -178,19 +184,19 @@ def transfer_breakdown(tree, core_edges):
     step("vertices", lambda: (mesh.vertices.add(n), mesh.vertices.foreach_set("co", tree["positions"])))
     if core_edges:
         step("edges", lambda: (mesh.edges.add(tree["edge_count"]),
-                               mesh.edges.foreach_set("vertices", tree["edges"])))
+                               set_ints(mesh.edges, bpy.types.MeshEdge, "vertices", tree["edges"])))
         step("loops", lambda: (mesh.loops.add(3 * t),
-                               mesh.loops.foreach_set("vertex_index", tree["triangles"]),
-                               mesh.loops.foreach_set("edge_index", tree["corner_edges"])))
+                               set_ints(mesh.loops, loop, "vertex_index", tree["triangles"]),
+                               set_ints(mesh.loops, loop, "edge_index", tree["corner_edges"])))
         starts = tree["corner_starts"]
     else:
         step("loops", lambda: (mesh.loops.add(3 * t),
-                               mesh.loops.foreach_set("vertex_index", tree["triangles"])))
+                               set_ints(mesh.loops, loop, "vertex_index", tree["triangles"])))
         step("loop_start array", lambda: steps.setdefault("_ls", array('i', range(0, 3 * t, 3))))
         starts = steps.pop("_ls")
     step("polygons", lambda: (mesh.polygons.add(t),
-                              mesh.polygons.foreach_set("loop_start", starts),
-                              mesh.polygons.foreach_set("loop_total", array('i', [3]) * t)))
+                              set_ints(mesh.polygons, polygon, "loop_start", starts),
+                              set_ints(mesh.polygons, polygon, "loop_total", array('i', [3]) * t)))
     step("update()" if core_edges else "update(calc_edges)",
          lambda: mesh.update(calc_edges=not core_edges))
     step("smooth", lambda: mesh.polygons.foreach_set("use_smooth", bytes([1]) * t))
@@ -207,7 +213,7 @@ def main():
     args = parse_args()
     sys.path.insert(0, os.path.abspath(args.addon_dir))
     from ramus import _ramus  # noqa: E402  (the built add-on's binary)
-    from ramus.blender.mesh import fill_mesh  # noqa: E402
+    from ramus.blender.mesh import fill_mesh, foreach_set_ints  # noqa: E402
 
     def grammar(name):
         with open(os.path.join(GRAMMARS, name)) as f:
@@ -317,7 +323,8 @@ def main():
             report["breakdown"] = {"grammar": name, "steps": steps, "refine": refine,
                                    "triangles": tree["triangle_count"],
                                    "steps_s": transfer_breakdown(tree, core_edges=False),
-                                   "core_steps_s": transfer_breakdown(tree, core_edges=True)}
+                                   "core_steps_s": transfer_breakdown(tree, core_edges=True,
+                                                                     set_ints=foreach_set_ints)}
         report["transfer"].append(row)
         print("transfer %-16s steps %2d refine %d: %8d tris grow %.4f s transfer %.4f s end-to-end %.4f s"
               % (name, steps, refine, tree["triangle_count"], grow_s, transfer_s, e2e_s), flush=True)

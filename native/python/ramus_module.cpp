@@ -543,7 +543,10 @@ PyObject* make_array(ModuleState* st, const char* typecode, const std::vector<T>
 struct GrowResult {
     std::vector<float> positions, radius, distance;
     std::vector<std::int32_t> triangles, branch_order;
-    std::vector<std::int32_t> edges, corner_edges, corner_starts; // grow(edges=True) only
+    // grow(edges=True) only, unsigned like Blender 3.4's MeshEdge.vertices, MeshLoop.edge_index
+    // and MeshPolygon.loop_start: foreach_set copies a buffer in one pass only when its format
+    // matches the property's signedness (about 5x faster than item by item).
+    std::vector<std::uint32_t> edges, corner_edges, corner_starts;
     bool with_edges = false;
     std::vector<std::uint32_t> instance_kind;
     std::vector<float> instance_size, instance_position, instance_heading, instance_left,
@@ -567,7 +570,7 @@ void push3(std::vector<float>& out, const auto& v) {
 // update(calc_edges=True), its costliest step when a mesh is filled from Python. Edges sharing a
 // lower vertex are chained per vertex; a vertex has a handful of them, so this is linear.
 void compute_edges(std::size_t vertex_count, const std::vector<std::int32_t>& triangles,
-                   std::vector<std::int32_t>& edges, std::vector<std::int32_t>& corner_edges) {
+                   std::vector<std::uint32_t>& edges, std::vector<std::uint32_t>& corner_edges) {
     std::vector<std::int32_t> head(vertex_count, -1), next;
     const std::size_t corners = triangles.size();
     next.reserve(corners / 2 + 16);
@@ -579,16 +582,17 @@ void compute_edges(std::size_t vertex_count, const std::vector<std::int32_t>& tr
         const std::int32_t a = triangles[c], b = triangles[t + (c - t + 1) % 3];
         const std::int32_t lo = std::min(a, b), hi = std::max(a, b);
         std::int32_t e = head[static_cast<std::size_t>(lo)];
-        while (e >= 0 && edges[2 * static_cast<std::size_t>(e) + 1] != hi)
+        while (e >= 0 &&
+               edges[2 * static_cast<std::size_t>(e) + 1] != static_cast<std::uint32_t>(hi))
             e = next[static_cast<std::size_t>(e)];
         if (e < 0) {
             e = static_cast<std::int32_t>(next.size());
             next.push_back(head[static_cast<std::size_t>(lo)]);
             head[static_cast<std::size_t>(lo)] = e;
-            edges.push_back(lo);
-            edges.push_back(hi);
+            edges.push_back(static_cast<std::uint32_t>(lo));
+            edges.push_back(static_cast<std::uint32_t>(hi));
         }
-        corner_edges[c] = e;
+        corner_edges[c] = static_cast<std::uint32_t>(e);
     }
 }
 
@@ -613,7 +617,7 @@ void grow_work(const CommonArgs& args, ramus::GrowOptions options, GrowResult& r
         // million ints costs more than the whole edge numbering).
         result.corner_starts.resize(result.triangles.size() / 3);
         for (std::size_t t = 0; t < result.corner_starts.size(); ++t)
-            result.corner_starts[t] = static_cast<std::int32_t>(3 * t);
+            result.corner_starts[t] = static_cast<std::uint32_t>(3 * t);
     }
     const auto& instances = tree.skeleton.instances;
     result.instance_kind.reserve(instances.size());
@@ -666,9 +670,9 @@ PyObject* result_dict(ModuleState* st, const GrowResult& r) {
                     put(d, "seed", PyLong_FromUnsignedLongLong(r.seed)) &&
                     put(d, "modules", PyLong_FromUnsignedLongLong(r.modules));
     if (ok && r.with_edges) {
-        if (!put(d, "edges", make_array(st, "i", r.edges)) ||
-            !put(d, "corner_edges", make_array(st, "i", r.corner_edges)) ||
-            !put(d, "corner_starts", make_array(st, "i", r.corner_starts)) ||
+        if (!put(d, "edges", make_array(st, "I", r.edges)) ||
+            !put(d, "corner_edges", make_array(st, "I", r.corner_edges)) ||
+            !put(d, "corner_starts", make_array(st, "I", r.corner_starts)) ||
             !put(d, "edge_count", PyLong_FromSize_t(r.edges.size() / 2))) {
             Py_DECREF(d);
             return nullptr;
@@ -932,9 +936,9 @@ PyMethodDef module_methods[] = {
      "vertex), triangles (array 'i', 3 vertex indices each), radius/distance (array 'f') and\n"
      "branch_order (array 'i') per vertex, instances (dict of arrays), stats (dict), warnings\n"
      "(list of str), steps, seed, modules. None keeps the grammar's or the core's default.\n"
-     "edges=True adds edges (array 'i', 2 vertex indices each, lower first), corner_edges\n"
-     "(array 'i', the edge of corner c of triangle t, from vertex 3t+c to 3t+(c+1)%3),\n"
-     "corner_starts (array 'i', 3t for triangle t: Blender's loop_start) and\n"
+     "edges=True adds edges (array 'I', 2 vertex indices each, lower first), corner_edges\n"
+     "(array 'I', the edge of corner c of triangle t, from vertex 3t+c to 3t+(c+1)%3),\n"
+     "corner_starts (array 'I', 3t for triangle t: Blender's loop_start) and\n"
      "edge_count, so Blender can skip update(calc_edges=True). threads: threads building the\n"
      "knot patches (0: one per core); the mesh is the same for every count.\n"
      "Raises GrammarError, LimitError, CancelledError, ValueError, MemoryError."},

@@ -121,6 +121,48 @@ class InstalledAddonTest(unittest.TestCase):
                     self.assertEqual((attr.domain, attr.data_type), ('POINT', kind))
                     self.assertEqual(len(attr.data), len(mesh.vertices))
 
+    def test_fill_mesh_equals_blenders_own_construction(self):
+        # fill_mesh hands Blender the core's edges, corner edges and loop starts in unsigned
+        # buffers (the fast foreach_set path); the result must be the mesh Blender builds itself
+        # from the triangles alone with update(calc_edges=True).
+        from ramus import _ramus
+        from ramus.blender.mesh import fill_mesh
+        from ramus.core import species
+        tree = _ramus.grow(species.grammar("abop_2_6a"), steps=6, edges=True)
+        fast = bpy.data.meshes.new("fast")
+        fill_mesh(fast, tree)
+        own = bpy.data.meshes.new("own")
+        own.vertices.add(tree["vertex_count"])
+        own.vertices.foreach_set("co", tree["positions"])
+        own.loops.add(len(tree["triangles"]))
+        own.loops.foreach_set("vertex_index", tree["triangles"])
+        own.polygons.add(tree["triangle_count"])
+        own.polygons.foreach_set("loop_start", array('i', range(0, len(tree["triangles"]), 3)))
+        own.polygons.foreach_set("loop_total", array('i', [3]) * tree["triangle_count"])
+        own.update(calc_edges=True)
+
+        def ints(collection, name, per_item=1):
+            out = array('i', [0]) * (per_item * len(collection))
+            collection.foreach_get(name, out)
+            return out
+
+        self.assertEqual(ints(fast.loops, "vertex_index"), tree["triangles"])
+        self.assertEqual(ints(fast.polygons, "loop_start"), ints(own.polygons, "loop_start"))
+        self.assertEqual(set(ints(fast.polygons, "loop_total")), {3})
+        fast_edges, own_edges = ints(fast.edges, "vertices", 2), ints(own.edges, "vertices", 2)
+        pairs = lambda e: {tuple(sorted(e[i:i + 2])) for i in range(0, len(e), 2)}  # noqa: E731
+        self.assertEqual(len(fast.edges), len(own.edges))
+        self.assertEqual(pairs(fast_edges), pairs(own_edges))
+        # Each corner's edge joins the corner's vertex to the next corner's.
+        corner_edges, corners = ints(fast.loops, "edge_index"), tree["triangles"]
+        for c in range(0, len(corners), 7):
+            t = c - c % 3
+            pair = sorted((corners[c], corners[t + (c - t + 1) % 3]))
+            self.assertEqual(sorted(fast_edges[2 * corner_edges[c]:2 * corner_edges[c] + 2]), pair)
+        self.assertFalse(fast.validate(verbose=False), "validate() had something to fix")
+        self.assertTrue(all(p.use_smooth for p in fast.polygons))
+        check_closed_manifold(self, fast)
+
     def test_instance_points_object(self):
         obj = new_tree(species="abop_1_25", steps=4)
         children = [c for c in obj.children if c.get("ramus_points_of") == obj.name]

@@ -128,7 +128,7 @@ class ModuleTest(unittest.TestCase):
         a = _ramus.grow(PLANT, steps=2, edges=True)
         self.assertNotIn("edges", _ramus.grow(PLANT, steps=2))
         tris, edges, corner_edges = a["triangles"], a["edges"], a["corner_edges"]
-        self.assertEqual((edges.typecode, corner_edges.typecode), ("i", "i"))
+        self.assertEqual((edges.typecode, corner_edges.typecode), ("I", "I"))
         self.assertEqual(len(edges), 2 * a["edge_count"])
         self.assertEqual(len(corner_edges), len(tris))
         uses = [0] * a["edge_count"]
@@ -139,7 +139,7 @@ class ModuleTest(unittest.TestCase):
             uses[e] += 1
         self.assertEqual(set(uses), {2})
         # corner_starts: triangle t's first corner, 3t (Blender's loop_start).
-        self.assertEqual(a["corner_starts"].typecode, "i")
+        self.assertEqual(a["corner_starts"].typecode, "I")
         self.assertEqual(list(a["corner_starts"]), list(range(0, len(tris), 3)))
         b = _ramus.grow(PLANT, steps=2, edges=True)
         self.assertEqual(a["edges"].tobytes(), b["edges"].tobytes())

@@ -20,6 +20,19 @@ def _set_attribute(mesh, name, kind, domain, values):
     attr.data.foreach_set(key, values)
 
 
+def foreach_set_ints(collection, item_type, name, values):
+    """foreach_set of an int property with `values` (array 'i' or 'I', non-negative) in the
+    property's own signedness: Blender copies a buffer in one pass only when its format matches
+    ('I' for an UNSIGNED property, as the corner, edge and polygon indices are on 3.4) and goes
+    item by item otherwise, five times slower (docs/benchmarks.md, "Into Blender")."""
+    code = 'I' if item_type.bl_rna.properties[name].subtype == 'UNSIGNED' else 'i'
+    if values.typecode != code:
+        converted = array(code)
+        converted.frombytes(memoryview(values).cast('B'))  # same bits: the indices are >= 0
+        values = converted
+    collection.foreach_set(name, values)
+
+
 def fill_mesh(mesh, tree, smooth=True):
     """Replaces the geometry of `mesh` with the tree's triangles (materials stay)."""
     n, t = tree["vertex_count"], tree["triangle_count"]
@@ -31,28 +44,31 @@ def fill_mesh(mesh, tree, smooth=True):
     edges = "edges" in tree and "corner_edges" in tree
     if edges:
         mesh.edges.add(tree["edge_count"])
-        mesh.edges.foreach_set("vertices", tree["edges"])
+        foreach_set_ints(mesh.edges, bpy.types.MeshEdge, "vertices", tree["edges"])
     mesh.loops.add(3 * t)
     if hasattr(mesh, "corner_verts"):  # Blender 3.6+ stores corners as a plain int attribute
-        mesh.corner_verts.foreach_set("value", tree["triangles"])
+        value = bpy.types.IntAttributeValue
+        foreach_set_ints(mesh.corner_verts, value, "value", tree["triangles"])
         if edges:
-            mesh.corner_edges.foreach_set("value", tree["corner_edges"])
+            foreach_set_ints(mesh.corner_edges, value, "value", tree["corner_edges"])
     else:
-        mesh.loops.foreach_set("vertex_index", tree["triangles"])
+        foreach_set_ints(mesh.loops, bpy.types.MeshLoop, "vertex_index", tree["triangles"])
         if edges:
-            mesh.loops.foreach_set("edge_index", tree["corner_edges"])
+            foreach_set_ints(mesh.loops, bpy.types.MeshLoop, "edge_index", tree["corner_edges"])
     mesh.polygons.add(t)
     # The core's corner_starts (grow(edges=True)) spare a Python range over every triangle.
     starts = tree.get("corner_starts")
-    mesh.polygons.foreach_set("loop_start", starts if starts is not None
-                              else array('i', range(0, 3 * t, 3)))
-    if not bpy.types.MeshPolygon.bl_rna.properties["loop_total"].is_readonly:
-        mesh.polygons.foreach_set("loop_total", array('i', [3]) * t)
+    polygon = bpy.types.MeshPolygon
+    foreach_set_ints(mesh.polygons, polygon, "loop_start",
+                      starts if starts is not None else array('i', range(0, 3 * t, 3)))
+    if not polygon.bl_rna.properties["loop_total"].is_readonly:
+        foreach_set_ints(mesh.polygons, polygon, "loop_total", array('i', [3]) * t)
     mesh.update(calc_edges=not edges)
     if hasattr(mesh, "shade_smooth"):  # 4.1+
         mesh.shade_smooth() if smooth else mesh.shade_flat()
     else:
-        mesh.polygons.foreach_set("use_smooth", bytes([bool(smooth)]) * t)  # bytes: no list
+        # A flag bit, so item by item whatever the buffer (bytes: no list of a million bools).
+        mesh.polygons.foreach_set("use_smooth", bytes([bool(smooth)]) * t)
     for name, kind in VERTEX_ATTRIBUTES:
         _set_attribute(mesh, name, kind, 'POINT', tree[name])
     mesh.update()

@@ -22,6 +22,9 @@ namespace {
 struct Triangle {
     std::array<dvec3, 3> p;
     std::array<std::int64_t, 3> id;
+    // Bit (id mod 64) of each vertex: two triangles whose bits do not meet share no vertex, which
+    // spares most disjoint pairs the nine id comparisons.
+    std::uint64_t id_bits = 0;
     dvec3 lo, hi;
     dvec3 normal{0.0}; // unit, zero for a degenerate triangle
     // Unit vectors in the triangle's plane, square to edge (p[e], p[e+1]), pointing inwards.
@@ -30,7 +33,10 @@ struct Triangle {
 
 Triangle make_triangle(const dvec3& a, const dvec3& b, const dvec3& c, std::int64_t ia,
                        std::int64_t ib, std::int64_t ic) {
-    Triangle t{{a, b, c}, {ia, ib, ic}, glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))};
+    Triangle t{
+        {a, b, c}, {ia, ib, ic}, 0, glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))};
+    for (const std::int64_t id : t.id)
+        t.id_bits |= std::uint64_t{1} << (static_cast<std::uint64_t>(id) & 63);
     const dvec3 normal = glm::cross(b - a, c - a);
     const double length = glm::length(normal);
     if (!(length > 0.0) || !std::isfinite(length)) return t;
@@ -172,28 +178,78 @@ bool vertex_pair_intersects(const Triangle& ta, const Triangle& tb, const dvec3&
     return false;
 }
 
-// `star_is_fan[v]`: vertex v's star is certified (certify_stars), so two triangles that share only
-// v cannot overlap.
+// Where triangle t meets the plane at signed distances `d` of its vertices (within the
+// tolerance), as an interval of positions along `line`: its vertices on the plane and the
+// crossings of its edges that go strictly from one side to the other.
+void interval_on_line(const Triangle& t, const std::array<double, 3>& d, const dvec3& line,
+                      double tolerance, double& lo, double& hi) {
+    lo = std::numeric_limits<double>::infinity();
+    hi = -lo;
+    auto take = [&](const dvec3& x) {
+        const double s = glm::dot(line, x);
+        lo = std::min(lo, s);
+        hi = std::max(hi, s);
+    };
+    for (std::size_t i = 0; i < 3; ++i) {
+        const std::size_t j = (i + 1) % 3;
+        if (std::abs(d[i]) <= tolerance) take(t.p[i]);
+        if ((d[i] > tolerance && d[j] < -tolerance) || (d[i] < -tolerance && d[j] > tolerance))
+            take(t.p[i] + (d[i] / (d[i] - d[j])) * (t.p[j] - t.p[i]));
+    }
+}
+
+// Two triangles that share no vertex. Apart when one lies strictly on one side of the other's
+// plane; otherwise, unless they are (nearly) parallel, each meets the other's plane in a segment
+// of the planes' common line, and they intersect exactly when the two segments overlap (within
+// the tolerance). Parallel, coplanar and degenerate pairs take the edge-by-edge tests.
+bool disjoint_triangles_intersect(const Triangle& a, const Triangle& b, double tolerance) {
+    if (a.normal == dvec3(0.0) || b.normal == dvec3(0.0)) {
+        static constexpr int all[] = {0, 1, 2};
+        if (strictly_one_side(a, b, all, tolerance) || strictly_one_side(b, a, all, tolerance))
+            return false;
+        return disjoint_pair_intersects(a, b, tolerance);
+    }
+    std::array<double, 3> da{}, db{}; // a's vertices from b's plane, b's from a's
+    for (std::size_t i = 0; i < 3; ++i) {
+        da[i] = plane_distance(b, a.p[i]);
+        db[i] = plane_distance(a, b.p[i]);
+    }
+    auto one_side = [tolerance](const std::array<double, 3>& d) {
+        return (d[0] > tolerance && d[1] > tolerance && d[2] > tolerance) ||
+               (d[0] < -tolerance && d[1] < -tolerance && d[2] < -tolerance);
+    };
+    if (one_side(db) || one_side(da)) return false;
+    const dvec3 line = glm::cross(a.normal, b.normal);
+    const double sine = glm::length(line);
+    // Below this angle the crossings lose digits; the edge tests decide (and take coplanar pairs).
+    if (!(sine > 1e-6)) return disjoint_pair_intersects(a, b, tolerance);
+    const dvec3 unit = line / sine;
+    double a_lo, a_hi, b_lo, b_hi;
+    interval_on_line(a, da, unit, tolerance, a_lo, a_hi);
+    interval_on_line(b, db, unit, tolerance, b_lo, b_hi);
+    return std::max(a_lo, b_lo) <= std::min(a_hi, b_hi) + tolerance;
+}
+
+// `star_is_fan[v]`: vertex v's star is certified (certify_stars), so no two triangles of it
+// overlap: neither two that share only v nor two consecutive ones that share an edge from v (both
+// keep their orientation in the star's projection, so they lie on either side of that edge and
+// cannot fold onto each other).
 bool pair_intersects(const Triangle& a, const Triangle& b, double tolerance,
                      std::span<const char> star_is_fan) {
+    if ((a.id_bits & b.id_bits) == 0) return disjoint_triangles_intersect(a, b, tolerance);
     int shared = 0;
     std::array<int, 3> match{-1, -1, -1}; // match[i]: index in b of a's vertex i
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j)
             if (a.id[static_cast<std::size_t>(i)] == b.id[static_cast<std::size_t>(j)])
                 match[static_cast<std::size_t>(i)] = j, ++shared;
-    if (shared == 1 && !star_is_fan.empty()) {
+    if ((shared == 1 || shared == 2) && !star_is_fan.empty()) {
         for (int i = 0; i < 3; ++i)
             if (match[static_cast<std::size_t>(i)] >= 0 &&
                 star_is_fan[static_cast<std::size_t>(a.id[static_cast<std::size_t>(i)])])
                 return false;
     }
-    if (shared == 0) {
-        static constexpr int all[] = {0, 1, 2};
-        if (strictly_one_side(a, b, all, tolerance) || strictly_one_side(b, a, all, tolerance))
-            return false;
-        return disjoint_pair_intersects(a, b, tolerance);
-    }
+    if (shared == 0) return disjoint_triangles_intersect(a, b, tolerance);
     if (shared == 1) {
         // Only the shared vertex may touch the other plane: then it is the whole intersection.
         std::array<int, 2> free_a{}, free_b{};
@@ -244,23 +300,46 @@ bool pair_intersects(const Triangle& a, const Triangle& b, double tolerance,
 // (consecutive triangles share an edge), and when they wind around v at most once, no two wedges
 // overlap, so no pair in the star does. A star that is not one fan, that folds, or that needs a
 // tolerance to decide keeps its pair tests.
-std::vector<char> certify_stars(std::span<const Triangle> triangles, std::int64_t vertex_count) {
-    // The corners of each vertex (flat, grouped by vertex): the wedge of a corner runs from the
-    // triangle's next vertex to its previous one (counter-clockwise seen from outside).
-    struct Corner {
-        std::int64_t from, to;
-        const Triangle* triangle;
-        std::size_t at; // the corner's index in the triangle
-    };
-    std::vector<std::int32_t> first(static_cast<std::size_t>(vertex_count) + 1, 0);
+// The corners of each vertex (flat, grouped by vertex): the wedge of a corner runs from the
+// triangle's next vertex to its previous one (counter-clockwise seen from outside).
+struct Corner {
+    std::int64_t from, to;
+    const Triangle* triangle;
+    std::size_t at; // the corner's index in the triangle
+};
+
+// A triangle's box for the sweep and prune.
+struct Box {
+    double lo[3], hi[3];
+    std::size_t triangle;
+};
+
+// The local check's working arrays, one set per thread, kept between calls: a tree checks
+// thousands of patches and the allocations were a tenth of the check.
+struct CheckScratch {
+    std::vector<std::int64_t> ring_first, outer_first;
+    std::vector<dvec3> point;
+    std::vector<Triangle> triangles;
+    std::vector<Box> boxes;
+    std::vector<std::int32_t> first, fill;
+    std::vector<Corner> corners;
+    std::vector<char> certified;
+};
+
+std::span<const char> certify_stars(std::span<const Triangle> triangles, std::int64_t vertex_count,
+                                    CheckScratch& scratch) {
+    std::vector<std::int32_t>& first = scratch.first;
+    first.assign(static_cast<std::size_t>(vertex_count) + 1, 0);
     for (const Triangle& t : triangles)
         for (std::int64_t id : t.id)
             ++first[static_cast<std::size_t>(id) + 1];
     for (std::size_t v = 1; v < first.size(); ++v)
         first[v] += first[v - 1];
-    std::vector<Corner> corners(static_cast<std::size_t>(first.back()));
+    std::vector<Corner>& corners = scratch.corners;
+    corners.resize(static_cast<std::size_t>(first.back()));
     {
-        std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
+        std::vector<std::int32_t>& fill = scratch.fill;
+        fill.assign(first.begin(), first.end() - 1);
         for (const Triangle& t : triangles)
             for (std::size_t c = 0; c < 3; ++c)
                 corners[static_cast<std::size_t>(fill[static_cast<std::size_t>(t.id[c])]++)] = {
@@ -269,7 +348,8 @@ std::vector<char> certify_stars(std::span<const Triangle> triangles, std::int64_
     constexpr double margin = 1e-9;
     constexpr std::size_t largest_star = 64;
     std::array<const Corner*, largest_star> order{};
-    std::vector<char> certified(static_cast<std::size_t>(vertex_count), 0);
+    std::vector<char>& certified = scratch.certified;
+    certified.assign(static_cast<std::size_t>(vertex_count), 0);
     for (std::size_t v = 0; v < certified.size(); ++v) {
         const std::span<const Corner> star(corners.data() + first[v],
                                            static_cast<std::size_t>(first[v + 1] - first[v]));
@@ -317,15 +397,18 @@ std::vector<char> certify_stars(std::span<const Triangle> triangles, std::int64_
         };
         // The wedges advance counter-clockwise from the first wedge's start ray; they wind
         // around v at most once unless a later wedge reaches that ray again (the closed fan's
-        // last wedge ends on it by construction).
+        // last wedge ends on it by construction). A wedge starts on the ray where the one before
+        // it ends (the same vertex), so each ray is computed once.
         const dvec3 ray = direction(*order[0], 1);
         if (ray == dvec3(0.0)) continue;
         const std::size_t last = closed ? length - 1 : length;
+        dvec3 u = last > 1 ? direction(*order[1], 1) : dvec3(0.0);
         for (std::size_t i = 1; i < last && fan; ++i) {
-            const dvec3 u = direction(*order[i], 1), w = direction(*order[i], 2);
+            const dvec3 w = direction(*order[i], 2);
             const bool reaches = glm::dot(glm::cross(u, ray), n) > -margin &&
                                  glm::dot(glm::cross(ray, w), n) > -margin;
             fan = u != dvec3(0.0) && w != dvec3(0.0) && !reaches;
+            u = w;
         }
         certified[v] = fan ? 1 : 0;
     }
@@ -338,7 +421,11 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
                            const KnotPatch& patch, bool certify_vertex_stars) {
     // Vertex ids: ring vertices first (ring by ring), then interior, then the outer rings of the
     // tube bands; every position is computed once.
-    std::vector<std::int64_t> ring_first(branches.size()), outer_first(branches.size());
+    thread_local CheckScratch scratch;
+    std::vector<std::int64_t>& ring_first = scratch.ring_first;
+    std::vector<std::int64_t>& outer_first = scratch.outer_first;
+    ring_first.resize(branches.size());
+    outer_first.resize(branches.size());
     std::int64_t next = 0;
     for (std::size_t b = 0; b < branches.size(); ++b)
         ring_first[b] = next, next += branches[b].vertices;
@@ -346,7 +433,8 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
     next += static_cast<std::int64_t>(patch.interior.size());
     for (std::size_t b = 0; b < branches.size(); ++b)
         outer_first[b] = next, next += branches[b].vertices;
-    std::vector<dvec3> point(static_cast<std::size_t>(next));
+    std::vector<dvec3>& point = scratch.point;
+    point.resize(static_cast<std::size_t>(next));
     for (std::size_t b = 0; b < branches.size(); ++b) {
         const double t0 = patch.ring_offset[b];
         const double t1 = t0 + branches[b].radius * patch.radius_scale;
@@ -364,7 +452,8 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
                    ? interior_first + v.index
                    : ring_first[static_cast<std::size_t>(v.ring)] + v.index;
     };
-    std::vector<Triangle> triangles;
+    std::vector<Triangle>& triangles = scratch.triangles;
+    triangles.clear();
     std::size_t band_triangles = 0;
     for (const KnotBranch& branch : branches)
         band_triangles += 2 * static_cast<std::size_t>(branch.vertices);
@@ -385,8 +474,8 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
             add(outer_first[b] + k, ring_first[b] + k1, outer_first[b] + k1);
         }
     }
-    const std::vector<char> star_is_fan =
-        certify_vertex_stars ? certify_stars(triangles, next) : std::vector<char>{};
+    const std::span<const char> star_is_fan =
+        certify_vertex_stars ? certify_stars(triangles, next, scratch) : std::span<const char>{};
     double scale = 0.0;
     for (const Triangle& t : triangles)
         scale = std::max({scale, glm::length(t.hi - t.lo)});
@@ -402,11 +491,8 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
     const dvec3 spread = highest - lowest;
     const int axis =
         spread.x >= spread.y && spread.x >= spread.z ? 0 : (spread.y >= spread.z ? 1 : 2);
-    struct Box {
-        double lo[3], hi[3];
-        std::size_t triangle;
-    };
-    std::vector<Box> boxes(triangles.size());
+    std::vector<Box>& boxes = scratch.boxes;
+    boxes.resize(triangles.size());
     const double grow = 0.5 * tolerance;
     for (std::size_t t = 0; t < triangles.size(); ++t)
         boxes[t] = {{triangles[t].lo.x - grow, triangles[t].lo.y - grow, triangles[t].lo.z - grow},

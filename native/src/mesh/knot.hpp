@@ -109,6 +109,23 @@ KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
 dvec3 patch_vertex(const dvec3& centre, std::span<const KnotBranch> branches,
                    const KnotPatch& patch, VertexRef v);
 
+// A patch's vertices numbered flat: ring b's vertex k is ring_first[b] + k (the rings in order),
+// interior vertex i is interior_first + i.
+struct PatchNumbering {
+    std::vector<std::int32_t> ring_first;
+    std::int32_t interior_first = 0;
+    std::int32_t id(VertexRef v) const {
+        return v.ring == VertexRef::interior_ring
+                   ? interior_first + v.index
+                   : ring_first[static_cast<std::size_t>(v.ring)] + v.index;
+    }
+};
+
+// Every vertex position of the patch, each computed once (a ring vertex costs a sine and a
+// cosine), in the numbering returned; `positions` is overwritten.
+PatchNumbering patch_positions(const dvec3& centre, std::span<const KnotBranch> branches,
+                               const KnotPatch& patch, std::vector<dvec3>& positions);
+
 // The cheap local check: true when two triangles of the patch, or a patch triangle and the first
 // band of a tube leaving a ring (one radius long), intersect other than in shared vertices/edges.
 // Conservative (near-touching counts as intersecting). Pairs that share one vertex are settled

@@ -35,6 +35,22 @@ dvec3 patch_vertex(const dvec3& centre, std::span<const KnotBranch> branches,
     return ring_vertex(centre, branches[b], patch.ring_offset[b], patch.radius_scale, v.index);
 }
 
+PatchNumbering patch_positions(const dvec3& centre, std::span<const KnotBranch> branches,
+                               const KnotPatch& patch, std::vector<dvec3>& positions) {
+    PatchNumbering numbering;
+    numbering.ring_first.resize(branches.size());
+    positions.clear();
+    for (std::size_t b = 0; b < branches.size(); ++b) {
+        numbering.ring_first[b] = static_cast<std::int32_t>(positions.size());
+        for (int k = 0; k < branches[b].vertices; ++k)
+            positions.push_back(
+                ring_vertex(centre, branches[b], patch.ring_offset[b], patch.radius_scale, k));
+    }
+    numbering.interior_first = static_cast<std::int32_t>(positions.size());
+    positions.insert(positions.end(), patch.interior.begin(), patch.interior.end());
+    return numbering;
+}
+
 namespace {
 
 void validate(std::span<const KnotBranch> branches, std::span<const dvec3> free_points) {

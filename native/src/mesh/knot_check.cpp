@@ -317,7 +317,7 @@ struct Box {
 // The local check's working arrays, one set per thread, kept between calls: a tree checks
 // thousands of patches and the allocations were a tenth of the check.
 struct CheckScratch {
-    std::vector<std::int64_t> ring_first, outer_first;
+    std::vector<std::int64_t> outer_first;
     std::vector<dvec3> point;
     std::vector<Triangle> triangles;
     std::vector<Box> boxes;
@@ -419,38 +419,23 @@ std::span<const char> certify_stars(std::span<const Triangle> triangles, std::in
 
 bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
                            const KnotPatch& patch, bool certify_vertex_stars) {
-    // Vertex ids: ring vertices first (ring by ring), then interior, then the outer rings of the
+    // Vertex ids: the patch's own numbering (rings, then interior), then the outer rings of the
     // tube bands; every position is computed once.
     thread_local CheckScratch scratch;
-    std::vector<std::int64_t>& ring_first = scratch.ring_first;
-    std::vector<std::int64_t>& outer_first = scratch.outer_first;
-    ring_first.resize(branches.size());
-    outer_first.resize(branches.size());
-    std::int64_t next = 0;
-    for (std::size_t b = 0; b < branches.size(); ++b)
-        ring_first[b] = next, next += branches[b].vertices;
-    const std::int64_t interior_first = next;
-    next += static_cast<std::int64_t>(patch.interior.size());
-    for (std::size_t b = 0; b < branches.size(); ++b)
-        outer_first[b] = next, next += branches[b].vertices;
     std::vector<dvec3>& point = scratch.point;
-    point.resize(static_cast<std::size_t>(next));
+    const PatchNumbering numbering = patch_positions(centre, branches, patch, point);
+    std::vector<std::int64_t>& outer_first = scratch.outer_first;
+    outer_first.resize(branches.size());
     for (std::size_t b = 0; b < branches.size(); ++b) {
-        const double t0 = patch.ring_offset[b];
-        const double t1 = t0 + branches[b].radius * patch.radius_scale;
-        for (int k = 0; k < branches[b].vertices; ++k) {
-            point[static_cast<std::size_t>(ring_first[b] + k)] =
-                ring_vertex(centre, branches[b], t0, patch.radius_scale, k);
-            point[static_cast<std::size_t>(outer_first[b] + k)] =
-                ring_vertex(centre, branches[b], t1, patch.radius_scale, k);
-        }
+        outer_first[b] = static_cast<std::int64_t>(point.size());
+        const double t1 = patch.ring_offset[b] + branches[b].radius * patch.radius_scale;
+        for (int k = 0; k < branches[b].vertices; ++k)
+            point.push_back(ring_vertex(centre, branches[b], t1, patch.radius_scale, k));
     }
-    std::copy(patch.interior.begin(), patch.interior.end(),
-              point.begin() + static_cast<std::ptrdiff_t>(interior_first));
-    auto id_of = [&](VertexRef v) {
-        return v.ring == VertexRef::interior_ring
-                   ? interior_first + v.index
-                   : ring_first[static_cast<std::size_t>(v.ring)] + v.index;
+    const auto next = static_cast<std::int64_t>(point.size());
+    auto id_of = [&](VertexRef v) { return static_cast<std::int64_t>(numbering.id(v)); };
+    auto ring_first = [&](std::size_t b) {
+        return static_cast<std::int64_t>(numbering.ring_first[b]);
     };
     std::vector<Triangle>& triangles = scratch.triangles;
     triangles.clear();
@@ -470,8 +455,8 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
         const int n = branches[b].vertices;
         for (int k = 0; k < n; ++k) {
             const int k1 = (k + 1) % n;
-            add(ring_first[b] + k, ring_first[b] + k1, outer_first[b] + k);
-            add(outer_first[b] + k, ring_first[b] + k1, outer_first[b] + k1);
+            add(ring_first(b) + k, ring_first(b) + k1, outer_first[b] + k);
+            add(outer_first[b] + k, ring_first(b) + k1, outer_first[b] + k1);
         }
     }
     const std::span<const char> star_is_fan =

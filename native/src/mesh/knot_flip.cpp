@@ -22,11 +22,11 @@ namespace ramus::knot {
 bool patch_has_angle_below(const dvec3& centre, std::span<const KnotBranch> branches,
                            const KnotPatch& patch, double limit) {
     const double tan_limit = std::tan(limit);
+    thread_local std::vector<dvec3> positions;
+    const PatchNumbering numbering = patch_positions(centre, branches, patch, positions);
     return std::any_of(patch.triangles.begin(), patch.triangles.end(), [&](const auto& t) {
-        return mesh_detail::smallest_corner(patch_vertex(centre, branches, patch, t[0]),
-                                            patch_vertex(centre, branches, patch, t[1]),
-                                            patch_vertex(centre, branches, patch, t[2]))
-            .below(tan_limit);
+        auto at = [&](VertexRef v) { return positions[static_cast<std::size_t>(numbering.id(v))]; };
+        return mesh_detail::smallest_corner(at(t[0]), at(t[1]), at(t[2])).below(tan_limit);
     });
 }
 

@@ -156,28 +156,26 @@ public:
     // A point well inside both sample polygons at height h (their intersection is convex, and
     // the union of two convex polygons is star-shaped around any common point): the area
     // centroid of the intersection, clipped exactly as convex polygons.
-    dvec3 kernel(double h, double& depth) const {
-        struct P2 {
-            double x, y;
-        };
-        auto polygon = [&](const Child& ch) {
-            std::vector<P2> poly;
+    dvec3 kernel(double h, double& depth) {
+        auto polygon = [&](const Child& ch, std::vector<Point2>& poly) {
+            poly.clear();
             for (int k = 0; k < ch.n; ++k) {
                 const dvec3 p = ch.slice_point(k, h);
                 poly.push_back({glm::dot(p, axis_x_), glm::dot(p, axis_y_)});
             }
-            return poly;
         };
-        std::vector<P2> clipped = polygon(children_[0]);
-        const std::vector<P2> clip = polygon(children_[1]);
+        std::vector<Point2>&clipped = scratch_.clipped, &clip = scratch_.clip,
+        &next = scratch_.next;
+        polygon(children_[0], clipped);
+        polygon(children_[1], clip);
         for (std::size_t e = 0; e < clip.size() && !clipped.empty(); ++e) {
-            const P2 a = clip[e], b = clip[(e + 1) % clip.size()];
-            auto side = [&](const P2& p) {
+            const Point2 a = clip[e], b = clip[(e + 1) % clip.size()];
+            auto side = [&](const Point2& p) {
                 return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
             };
-            std::vector<P2> next;
+            next.clear();
             for (std::size_t i = 0; i < clipped.size(); ++i) {
-                const P2 p = clipped[i], q = clipped[(i + 1) % clipped.size()];
+                const Point2 p = clipped[i], q = clipped[(i + 1) % clipped.size()];
                 const double sp = side(p), sq = side(q);
                 if (sp >= 0.0) next.push_back(p);
                 if ((sp >= 0.0) != (sq >= 0.0)) {
@@ -189,7 +187,7 @@ public:
         }
         double area = 0.0, cx = 0.0, cy = 0.0;
         for (std::size_t i = 0; i < clipped.size(); ++i) {
-            const P2 p = clipped[i], q = clipped[(i + 1) % clipped.size()];
+            const Point2 p = clipped[i], q = clipped[(i + 1) % clipped.size()];
             const double w = p.x * q.y - q.x * p.y;
             area += w, cx += (p.x + q.x) * w, cy += (p.y + q.y) * w;
         }
@@ -209,10 +207,12 @@ public:
     // two, which close in on each other just below the separation height).
     bool merged_level(double h, double drop_fraction, bool last, Level& level) {
         level = Level{};
-        std::vector<dvec3> poly[2];
-        for (int i = 0; i < 2; ++i)
+        std::vector<dvec3>(&poly)[2] = scratch_.poly;
+        for (int i = 0; i < 2; ++i) {
+            poly[i].clear();
             for (int k = 0; k < children_[i].n; ++k)
                 poly[i].push_back(children_[i].slice_point(k, h));
+        }
         auto strictly_outside = [&](int j, const dvec3& x) {
             const auto& q = poly[j];
             for (std::size_t e = 0; e < q.size(); ++e)
@@ -220,10 +220,12 @@ public:
                     return true;
             return false;
         };
-        std::vector<Vertex> vertices;
+        std::vector<Vertex>& vertices = scratch_.vertices;
+        vertices.clear();
         // near[i][k]: vertex k of polygon i lies too close to a crossing on one of its edges.
-        std::vector<char> near[2] = {std::vector<char>(poly[0].size(), 0),
-                                     std::vector<char>(poly[1].size(), 0)};
+        std::vector<char>(&near)[2] = scratch_.near;
+        near[0].assign(poly[0].size(), 0);
+        near[1].assign(poly[1].size(), 0);
         const std::size_t n0 = poly[0].size(), n1 = poly[1].size();
         for (std::size_t e = 0; e < n0; ++e) {
             const dvec3 p = poly[0][e], d = poly[0][(e + 1) % n0] - p;
@@ -251,14 +253,16 @@ public:
         if (!(depth > 1e-3 * std::min(children_[0].r, children_[1].r))) return false;
         // Each vertex's angle once, not once per comparison (atan2 led the sweep's profile).
         {
-            std::vector<std::pair<double, std::size_t>> by_angle(vertices.size());
+            std::vector<std::pair<double, std::size_t>>& by_angle = scratch_.by_angle;
+            by_angle.resize(vertices.size());
             for (std::size_t v = 0; v < vertices.size(); ++v)
                 by_angle[v] = {angle(vertices[v].p, level.kernel), v};
             std::sort(by_angle.begin(), by_angle.end());
-            std::vector<Vertex> sorted(vertices.size());
+            std::vector<Vertex>& sorted = scratch_.sorted;
+            sorted.resize(vertices.size());
             for (std::size_t v = 0; v < vertices.size(); ++v)
                 sorted[v] = vertices[by_angle[v].second];
-            vertices = std::move(sorted);
+            vertices.swap(sorted);
         }
         if (!last) merge_close_crossings(vertices, level.kernel, drop_fraction * shortest_edge_);
         if (vertices.size() < 3) return false;
@@ -290,7 +294,7 @@ public:
         }
         for (Vertex& v : vertices)
             v.ref = interior(v.p);
-        level.vertices = std::move(vertices);
+        level.vertices.assign(vertices.begin(), vertices.end()); // the scratch stays for reuse
         return true;
     }
 
@@ -338,8 +342,10 @@ public:
     // Band between two counter-clockwise contours in parallel planes, merged by angle around each
     // contour's kernel: the advancing side is the one whose next vertex comes first.
     void angular_band(const Level& lower, const Level& upper) {
-        auto rotated = [&](const Level& l, std::vector<double>& angles) {
-            std::vector<const Vertex*> v;
+        auto rotated = [&](const Level& l, std::vector<const Vertex*>& v,
+                           std::vector<double>& angles) -> const std::vector<const Vertex*>& {
+            v.clear();
+            angles.clear();
             std::size_t start = 0;
             double smallest = 10.0;
             for (std::size_t i = 0; i < l.vertices.size(); ++i) {
@@ -353,9 +359,9 @@ public:
             }
             return v;
         };
-        std::vector<double> aa, bb;
-        const auto A = rotated(lower, aa);
-        const auto B = rotated(upper, bb);
+        std::vector<double>&aa = scratch_.angles[0], &bb = scratch_.angles[1];
+        const auto& A = rotated(lower, scratch_.outline[0], aa);
+        const auto& B = rotated(upper, scratch_.outline[1], bb);
         const std::size_t na = A.size(), nb = B.size();
         std::size_t i = 0, j = 0;
         while (i < na || j < nb) {
@@ -480,6 +486,20 @@ private:
     double shortest_edge_ = 0.0;
     const Child (&children_)[2];
     KnotPatch& out_;
+    // Working arrays of merged_level and angular_band, kept across the knot's levels (their
+    // allocations were a tenth of the sweep).
+    struct Point2 {
+        double x, y;
+    };
+    struct Scratch {
+        std::vector<Point2> clipped, clip, next; // kernel's polygon clipping
+        std::vector<dvec3> poly[2];
+        std::vector<char> near[2];
+        std::vector<Vertex> vertices, sorted;
+        std::vector<std::pair<double, std::size_t>> by_angle;
+        std::vector<const Vertex*> outline[2];
+        std::vector<double> angles[2];
+    } scratch_;
 };
 
 } // namespace
@@ -532,11 +552,21 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         patch.ring_offset[static_cast<std::size_t>(i + 1)] = t;
     }
 
+    // Room for what the levels will hold (at most every sample and a crossing per edge pair of a
+    // level, two triangles per vertex of a band), so the patch grows without reallocating.
+    {
+        const auto per_level = static_cast<std::size_t>(children[0].n + children[1].n + 4);
+        const auto levels = static_cast<std::size_t>(steps) + 2;
+        patch.interior.reserve(levels * per_level);
+        patch.triangles.reserve(
+            2 * (levels * per_level + static_cast<std::size_t>(branches[0].vertices)));
+    }
     SweepBuilder sweep(branches, s, children, patch);
     constexpr double drop_fraction = 0.25;
     // The parent ring as the lowest contour (counter-clockwise about s: decreasing k).
     Level lower;
     lower.kernel = -patch.ring_offset[0] * s;
+    lower.vertices.reserve(static_cast<std::size_t>(branches[0].vertices));
     for (int k = branches[0].vertices - 1; k >= 0; --k)
         lower.vertices.push_back(
             {{0, k},
@@ -553,11 +583,13 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     }
     // The separated ellipses at the split plane, and the children's rings.
     std::vector<Vertex> separated[2];
-    for (int i = 0; i < 2; ++i)
+    for (int i = 0; i < 2; ++i) {
+        separated[i].reserve(static_cast<std::size_t>(children[i].n));
         for (int k = 0; k < children[i].n; ++k) {
             const dvec3 p = children[i].slice_point(k, h_split);
             separated[i].push_back({sweep.interior(p), p, i, k});
         }
+    }
     if (!sweep.split_band(lower, separated)) return false;
     for (int i = 0; i < 2; ++i) {
         const int n = children[i].n;

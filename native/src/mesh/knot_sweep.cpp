@@ -112,6 +112,22 @@ struct Level {
     int crossings = 0;
 };
 
+// The shortest and the longest edge of the two children's slice polygons (they only translate
+// with the height, so the slice at 0 stands for all).
+std::pair<double, double> slice_edge_range(const Child (&children)[2]) {
+    double shortest = std::numeric_limits<double>::infinity(), longest = 0.0;
+    for (const Child& ch : children) {
+        dvec3 a = ch.slice_point(0, 0.0);
+        for (int k = 1; k <= ch.n; ++k) {
+            const dvec3 b = ch.slice_point(k, 0.0);
+            shortest = std::min(shortest, glm::length(b - a));
+            longest = std::max(longest, glm::length(b - a));
+            a = b;
+        }
+    }
+    return {shortest, longest};
+}
+
 class SweepBuilder {
 public:
     SweepBuilder(std::span<const KnotBranch> branches, const dvec3& s, const Child (&children)[2],
@@ -120,7 +136,7 @@ public:
         axis_x_ =
             glm::normalize(glm::cross(s, std::abs(s.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0)));
         axis_y_ = glm::cross(s, axis_x_);
-        shortest_edge_ = shortest_edge(0.0);
+        shortest_edge_ = slice_edge_range(children).first;
     }
 
     VertexRef interior(const dvec3& p) {
@@ -292,20 +308,6 @@ public:
             v.ref = interior(v.p);
         level.vertices = std::move(vertices);
         return true;
-    }
-
-    // The shortest edge of the two sample polygons (they only translate with h: computed once).
-    double shortest_edge(double h) const {
-        double shortest = std::numeric_limits<double>::infinity();
-        for (const Child& ch : children_) {
-            dvec3 a = ch.slice_point(0, h);
-            for (int k = 1; k <= ch.n; ++k) {
-                const dvec3 b = ch.slice_point(k, h);
-                shortest = std::min(shortest, glm::length(b - a));
-                a = b;
-            }
-        }
-        return shortest;
     }
 
     // Two crossings next to each other on the outline, closer than `closer_than`, cut off a bump
@@ -508,9 +510,15 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     const double gap_wanted = 0.5 * interval;
     const double top_wanted = h_sep - std::min(gap_wanted, 0.25 * h_sep);
     // Clamped before the conversion: a separation far beyond the interval overflows an int.
+    // Never closer than tan(1.5 degrees) times the longest slice edge: the strip between two
+    // levels along a wide slice is split into triangles whose smallest angle is about the spacing
+    // over that edge (a thin child next to a fat one would otherwise space them by its own
+    // radius).
+    const double closest_spacing = std::tan(1.5 * pi / 180.0) * slice_edge_range(children).second;
+    const double most_levels = std::min(static_cast<double>(std::max(1, options.max_levels)),
+                                        std::max(1.0, std::floor(top_wanted / closest_spacing)));
     const int steps =
-        static_cast<int>(std::clamp(std::ceil(top_wanted / interval), 1.0,
-                                    static_cast<double>(std::max(1, options.max_levels))));
+        static_cast<int>(std::clamp(std::ceil(top_wanted / interval), 1.0, most_levels));
     const double spacing = top_wanted / steps;
     const double gap = std::min(0.5 * spacing, 0.25 * h_sep);
     const double h_top = h_sep - gap, h_split = h_sep + gap;

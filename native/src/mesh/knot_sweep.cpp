@@ -110,6 +110,7 @@ struct Level {
     std::vector<Vertex> vertices; // counter-clockwise about s
     dvec3 kernel{0.0};
     int crossings = 0;
+    double height = std::numeric_limits<double>::quiet_NaN(); // NaN: the parent ring
 };
 
 // The shortest and the longest edge of the two children's slice polygons (they only translate
@@ -307,6 +308,7 @@ public:
         for (Vertex& v : vertices)
             v.ref = interior(v.p);
         level.vertices = std::move(vertices);
+        level.height = h;
         return true;
     }
 
@@ -376,6 +378,39 @@ public:
     void emit(const Vertex& a, const Vertex& b, const Vertex& c) {
         out_.triangles.push_back({a.ref, b.ref, c.ref});
     }
+
+    // The band between two merged levels, halved by a level in between (up to `depth` times, and
+    // never below `closest_spacing`) while an outline edge of either level is shorter than
+    // tan(1.5 degrees) times the spacing. Such an edge is used by one triangle of the band, whose
+    // third vertex lies on the other level, at least the spacing away: its angle there is at most
+    // about the edge over the spacing, in every triangulation of the two levels, so no flip lifts
+    // it. That happens where near-parallel children come apart over levels far apart
+    // (max_levels): the small bump of one slice poking out of the other.
+    void graded_band(const Level& lower, const Level& upper, double drop_fraction,
+                     double closest_spacing, int depth) {
+        const double spacing = upper.height - lower.height;
+        if (depth > 0 && !std::isnan(lower.height) && 0.5 * spacing >= closest_spacing &&
+            std::min(shortest_outline_edge(lower), shortest_outline_edge(upper)) <
+                tan_ungradable_ * spacing) {
+            Level middle;
+            if (merged_level(lower.height + 0.5 * spacing, drop_fraction, false, middle)) {
+                ++extra_levels_;
+                graded_band(lower, middle, drop_fraction, closest_spacing, depth - 1);
+                graded_band(middle, upper, drop_fraction, closest_spacing, depth - 1);
+                return;
+            }
+        }
+        angular_band(lower, upper);
+    }
+    static double shortest_outline_edge(const Level& level) {
+        double shortest = std::numeric_limits<double>::infinity();
+        const std::size_t n = level.vertices.size();
+        for (std::size_t v = 0; v < n; ++v)
+            shortest = std::min(shortest,
+                                glm::distance(level.vertices[v].p, level.vertices[(v + 1) % n].p));
+        return shortest;
+    }
+    int extra_levels() const { return extra_levels_; }
 
     // The 1 -> 2 split: the last merged contour (exactly two crossings) against the composite
     // contour of the separated ellipses joined by one bridge (Meyers et al. 1992). Samples of the
@@ -480,6 +515,8 @@ private:
     std::span<const KnotBranch> branches_;
     dvec3 s_, axis_x_, axis_y_;
     double shortest_edge_ = 0.0;
+    const double tan_ungradable_ = std::tan(1.5 * pi / 180.0);
+    int extra_levels_ = 0;
     const Child (&children_)[2];
     KnotPatch& out_;
 };
@@ -542,6 +579,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
 
     SweepBuilder sweep(branches, s, children, patch);
     constexpr double drop_fraction = 0.25;
+    constexpr int max_band_halvings = 3;
     // The parent ring as the lowest contour (counter-clockwise about s: decreasing k).
     Level lower;
     lower.kernel = -patch.ring_offset[0] * s;
@@ -556,7 +594,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         const double h = (j == steps) ? h_top : spacing * j;
         Level level;
         if (!sweep.merged_level(h, drop_fraction, j == steps, level)) return false;
-        sweep.angular_band(lower, level);
+        sweep.graded_band(lower, level, drop_fraction, closest_spacing, max_band_halvings);
         lower = std::move(level);
     }
     // The separated ellipses at the split plane, and the children's rings.
@@ -581,7 +619,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     // Interior vertices were built relative to the centre.
     for (dvec3& p : patch.interior)
         p += centre;
-    patch.inserted_contours = steps + 1;
+    patch.inserted_contours = steps + 1 + sweep.extra_levels();
     patch.separation_height = h_sep;
     out = std::move(patch);
     return true;

@@ -139,11 +139,24 @@ struct GridResult {
     std::map<std::string, int> kinds;
     std::map<std::string, double> kind_min_angle;
     long self_intersections = 0;
+    int under_angle_floor = 0;
     double min_angle = 180.0;
     double worst_share_under_10 = 0.0;
 };
 
-void judge(const Case& c, const KnotOptions& options, GridResult& result, bool verbose = false) {
+// The knots of the default grid that keep an angle under the contract's 1 degree: near-parallel
+// hulls (a fork of 0.5 degrees whose sweep fails the local check, a fan of three at 5 degrees)
+// whose rings sit tens of radii out, where a thin ring's short edge faces a far ring vertex and
+// the refined patch fails the local check (docs/algorithm.md, "Triangle quality").
+bool under_floor_expected(const std::string& name) {
+    return name == "fork 0.500000 ratio 0.050000 az 180 res 5" ||
+           name == "fan 3 polar 5.000000 res 12";
+}
+
+// `assert_floor`: every knot but the named exceptions has its patch's smallest angle at 1 degree
+// or more.
+void judge(const Case& c, const KnotOptions& options, GridResult& result, bool assert_floor,
+           bool verbose = false) {
     const dvec3 centre(0.25, -0.5, 1.0);
     KnotPatch patch;
     try {
@@ -165,6 +178,10 @@ void judge(const Case& c, const KnotOptions& options, GridResult& result, bool v
     const bool ok = check.contract_ok(1) && check.self_intersections == 0;
     if (!ok) ++result.failures;
     EXPECT_TRUE(ok) << c.name << " kind " << knot::to_string(patch.kind) << ": " << check.summary();
+    if (s.patch_min_angle < 1.0) ++result.under_angle_floor;
+    if (assert_floor && !under_floor_expected(c.name)) {
+        EXPECT_GE(s.patch_min_angle, 1.0) << c.name << " kind " << knot::to_string(patch.kind);
+    }
     if (verbose || std::getenv("RAMUS_KNOT_VERBOSE"))
         std::printf("%-48s %-5s levels %3d tris %5zu min_angle %6.2f\n", c.name.c_str(),
                     knot::to_string(patch.kind), patch.inserted_contours, s.patch_triangles,
@@ -231,12 +248,14 @@ std::vector<Case> stress_grid() {
     return cases;
 }
 
-void run_grid(const KnotOptions& options, const char* label) {
+void run_grid(const KnotOptions& options, const char* label, bool assert_floor) {
     GridResult result;
     for (const Case& c : stress_grid())
-        judge(c, options, result);
-    std::printf("[%s] cases %d failures %d self-intersecting pairs %ld patch min angle %.2f deg;",
-                label, result.cases, result.failures, result.self_intersections, result.min_angle);
+        judge(c, options, result, assert_floor);
+    std::printf("[%s] cases %d failures %d self-intersecting pairs %ld patch min angle %.2f deg "
+                "(knots under 1 deg: %d);",
+                label, result.cases, result.failures, result.self_intersections, result.min_angle,
+                result.under_angle_floor);
     for (const auto& [kind, count] : result.kinds)
         std::printf(" %s %d (min angle %.2f)", kind.c_str(), count, result.kind_min_angle[kind]);
     std::printf("\n");
@@ -246,11 +265,11 @@ void run_grid(const KnotOptions& options, const char* label) {
 TEST(Knot, HullStressGrid) {
     KnotOptions options;
     options.allow_sweep = false;
-    run_grid(options, "hull only");
+    run_grid(options, "hull only", false);
 }
 
 TEST(Knot, StressGrid) {
-    run_grid(KnotOptions{}, "default");
+    run_grid(KnotOptions{}, "default", true);
 }
 
 } // namespace

@@ -403,7 +403,7 @@ TEST(MeshRefine, LongThinBandsGetExtraRingsOnTheirTube) {
 TEST(MeshRefine, StressTreesMeetTheContract) {
     const int resolutions[] = {5, 6, 8, 10, 12, 16, 20, 24};
     const bool verbose = std::getenv("RAMUS_REFINE_VERBOSE") != nullptr;
-    int trees = 0, failures = 0, floor_failures = 0, under_floor = 0;
+    int trees = 0, failures = 0, under_floor = 0;
     double min_away_from_tips = 180.0;
     long intersecting = 0, unexcused = 0;
     double min_angle = 180.0, worst_share = 0.0;
@@ -440,15 +440,10 @@ TEST(MeshRefine, StressTreesMeetTheContract) {
         failures += ok ? 0 : 1;
         EXPECT_TRUE(ok) << c.name << " res " << resolution << ": unexcused " << v.unexcused_pairs
                         << " " << v.summary;
-        // The 1 degree floor away from tips. Forks of 0.5 degrees are the named exception: where
-        // their children come apart, the split's bridge is as narrow against the level below as
-        // the fork angle (docs/algorithm.md, "Triangle quality"); they keep half a degree.
-        const bool half_degree_fork = c.name.rfind("fork 0.500000 ", 0) == 0;
-        const double floor = half_degree_fork ? 0.5 : 1.0;
-        floor_failures += v.min_angle_away_from_tips >= floor ? 0 : 1;
+        // The contract's floor: 1 degree away from tips, on every tree.
         under_floor += v.min_angle_away_from_tips < 1.0 ? 1 : 0;
         min_away_from_tips = std::min(min_away_from_tips, v.min_angle_away_from_tips);
-        EXPECT_GE(v.min_angle_away_from_tips, floor) << c.name << " res " << resolution;
+        EXPECT_GE(v.min_angle_away_from_tips, 1.0) << c.name << " res " << resolution;
         if (verbose)
             std::printf("%-40s res %2d sweep %llu hull %llu direct %llu tris %zu pairs %ld "
                         "min %.2f (away from tips %.2f) fid %.2f/%.2f\n",
@@ -474,12 +469,11 @@ TEST(MeshRefine, StressTreesMeetTheContract) {
                 static_cast<unsigned long long>(total.knots_narrowed), intersecting, unexcused,
                 min_angle, angles.empty() ? 0.0 : angles[angles.size() / 2],
                 static_cast<long>(below(1.0)), static_cast<long>(below(0.1)), 100 * worst_share);
-    std::printf("[ refine grid ] away from tips: min angle %.3f deg, trees under 1 deg %d, under "
-                "their floor (1, half-degree forks 0.5) %d\n",
-                min_away_from_tips, under_floor, floor_failures);
+    std::printf("[ refine grid ] away from tips: min angle %.3f deg, trees under 1 deg %d\n",
+                min_away_from_tips, under_floor);
     EXPECT_EQ(failures, 0);
     EXPECT_EQ(unexcused, 0);
-    EXPECT_EQ(floor_failures, 0);
+    EXPECT_EQ(under_floor, 0);
 }
 
 // A knot child whose branch folds back onto the knot (found by fuzzing:

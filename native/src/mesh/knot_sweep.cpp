@@ -110,7 +110,24 @@ struct Level {
     std::vector<Vertex> vertices; // counter-clockwise about s
     dvec3 kernel{0.0};
     int crossings = 0;
+    double height = std::numeric_limits<double>::quiet_NaN(); // NaN: the parent ring
 };
+
+// The shortest and the longest edge of the two children's slice polygons (they only translate
+// with the height, so the slice at 0 stands for all).
+std::pair<double, double> slice_edge_range(const Child (&children)[2]) {
+    double shortest = std::numeric_limits<double>::infinity(), longest = 0.0;
+    for (const Child& ch : children) {
+        dvec3 a = ch.slice_point(0, 0.0);
+        for (int k = 1; k <= ch.n; ++k) {
+            const dvec3 b = ch.slice_point(k, 0.0);
+            shortest = std::min(shortest, glm::length(b - a));
+            longest = std::max(longest, glm::length(b - a));
+            a = b;
+        }
+    }
+    return {shortest, longest};
+}
 
 class SweepBuilder {
 public:
@@ -120,7 +137,7 @@ public:
         axis_x_ =
             glm::normalize(glm::cross(s, std::abs(s.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0)));
         axis_y_ = glm::cross(s, axis_x_);
-        shortest_edge_ = shortest_edge(0.0);
+        shortest_edge_ = slice_edge_range(children).first;
     }
 
     VertexRef interior(const dvec3& p) {
@@ -295,21 +312,8 @@ public:
         for (Vertex& v : vertices)
             v.ref = interior(v.p);
         level.vertices.assign(vertices.begin(), vertices.end()); // the scratch stays for reuse
+        level.height = h;
         return true;
-    }
-
-    // The shortest edge of the two sample polygons (they only translate with h: computed once).
-    double shortest_edge(double h) const {
-        double shortest = std::numeric_limits<double>::infinity();
-        for (const Child& ch : children_) {
-            dvec3 a = ch.slice_point(0, h);
-            for (int k = 1; k <= ch.n; ++k) {
-                const dvec3 b = ch.slice_point(k, h);
-                shortest = std::min(shortest, glm::length(b - a));
-                a = b;
-            }
-        }
-        return shortest;
     }
 
     // Two crossings next to each other on the outline, closer than `closer_than`, cut off a bump
@@ -380,6 +384,39 @@ public:
     void emit(const Vertex& a, const Vertex& b, const Vertex& c) {
         out_.triangles.push_back({a.ref, b.ref, c.ref});
     }
+
+    // The band between two merged levels, halved by a level in between (up to `depth` times, and
+    // never below `closest_spacing`) while an outline edge of either level is shorter than
+    // tan(1.5 degrees) times the spacing. Such an edge is used by one triangle of the band, whose
+    // third vertex lies on the other level, at least the spacing away: its angle there is at most
+    // about the edge over the spacing, in every triangulation of the two levels, so no flip lifts
+    // it. That happens where near-parallel children come apart over levels far apart
+    // (max_levels): the small bump of one slice poking out of the other.
+    void graded_band(const Level& lower, const Level& upper, double drop_fraction,
+                     double closest_spacing, int depth) {
+        const double spacing = upper.height - lower.height;
+        if (depth > 0 && !std::isnan(lower.height) && 0.5 * spacing >= closest_spacing &&
+            std::min(shortest_outline_edge(lower), shortest_outline_edge(upper)) <
+                tan_ungradable_ * spacing) {
+            Level middle;
+            if (merged_level(lower.height + 0.5 * spacing, drop_fraction, false, middle)) {
+                ++extra_levels_;
+                graded_band(lower, middle, drop_fraction, closest_spacing, depth - 1);
+                graded_band(middle, upper, drop_fraction, closest_spacing, depth - 1);
+                return;
+            }
+        }
+        angular_band(lower, upper);
+    }
+    static double shortest_outline_edge(const Level& level) {
+        double shortest = std::numeric_limits<double>::infinity();
+        const std::size_t n = level.vertices.size();
+        for (std::size_t v = 0; v < n; ++v)
+            shortest = std::min(shortest,
+                                glm::distance(level.vertices[v].p, level.vertices[(v + 1) % n].p));
+        return shortest;
+    }
+    int extra_levels() const { return extra_levels_; }
 
     // The 1 -> 2 split: the last merged contour (exactly two crossings) against the composite
     // contour of the separated ellipses joined by one bridge (Meyers et al. 1992). Samples of the
@@ -484,6 +521,8 @@ private:
     std::span<const KnotBranch> branches_;
     dvec3 s_, axis_x_, axis_y_;
     double shortest_edge_ = 0.0;
+    const double tan_ungradable_ = std::tan(1.5 * pi / 180.0);
+    int extra_levels_ = 0;
     const Child (&children_)[2];
     KnotPatch& out_;
     // Working arrays of merged_level and angular_band, kept across the knot's levels (their
@@ -528,9 +567,15 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     const double gap_wanted = 0.5 * interval;
     const double top_wanted = h_sep - std::min(gap_wanted, 0.25 * h_sep);
     // Clamped before the conversion: a separation far beyond the interval overflows an int.
+    // Never closer than tan(1.5 degrees) times the longest slice edge: the strip between two
+    // levels along a wide slice is split into triangles whose smallest angle is about the spacing
+    // over that edge (a thin child next to a fat one would otherwise space them by its own
+    // radius).
+    const double closest_spacing = std::tan(1.5 * pi / 180.0) * slice_edge_range(children).second;
+    const double most_levels = std::min(static_cast<double>(std::max(1, options.max_levels)),
+                                        std::max(1.0, std::floor(top_wanted / closest_spacing)));
     const int steps =
-        static_cast<int>(std::clamp(std::ceil(top_wanted / interval), 1.0,
-                                    static_cast<double>(std::max(1, options.max_levels))));
+        static_cast<int>(std::clamp(std::ceil(top_wanted / interval), 1.0, most_levels));
     const double spacing = top_wanted / steps;
     const double gap = std::min(0.5 * spacing, 0.25 * h_sep);
     const double h_top = h_sep - gap, h_split = h_sep + gap;
@@ -563,6 +608,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     }
     SweepBuilder sweep(branches, s, children, patch);
     constexpr double drop_fraction = 0.25;
+    constexpr int max_band_halvings = 3;
     // The parent ring as the lowest contour (counter-clockwise about s: decreasing k).
     Level lower;
     lower.kernel = -patch.ring_offset[0] * s;
@@ -578,7 +624,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         const double h = (j == steps) ? h_top : spacing * j;
         Level level;
         if (!sweep.merged_level(h, drop_fraction, j == steps, level)) return false;
-        sweep.angular_band(lower, level);
+        sweep.graded_band(lower, level, drop_fraction, closest_spacing, max_band_halvings);
         lower = std::move(level);
     }
     // The separated ellipses at the split plane, and the children's rings.
@@ -605,7 +651,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     // Interior vertices were built relative to the centre.
     for (dvec3& p : patch.interior)
         p += centre;
-    patch.inserted_contours = steps + 1;
+    patch.inserted_contours = steps + 1 + sweep.extra_levels();
     patch.separation_height = h_sep;
     out = std::move(patch);
     return true;

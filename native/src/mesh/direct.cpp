@@ -6,6 +6,7 @@
 #include "ramus/mesh.hpp"
 
 #include "mesh/knot.hpp"
+#include "mesh/triangle_geometry.hpp"
 
 #include <glm/geometric.hpp>
 
@@ -309,6 +310,8 @@ public:
     // returns the number of anchors (the least vertex count of the parent ring).
     std::size_t plan(std::span<const std::int32_t> children, const Ring& parent, Scratch& scratch) {
         children_.assign(children.begin(), children.end());
+        parent_center_ = parent.center;
+        parent_radius_ = parent.radius * parent.scale;
         const std::size_t k = children_.size();
         // The children's ring vertices, flat: ring a's are from first_vertex_[a] on.
         first_vertex_.resize(k + 1);
@@ -449,14 +452,38 @@ public:
     }
 
     // Emits the knot's triangles; `parent` needs at least as many vertices as plan() returned.
-    void stitch(const Ring& parent, TriangleSink& sink, Scratch& scratch) {
+    void stitch(const Ring& parent, const std::vector<dvec3>& vertices, TriangleSink& sink,
+                Scratch& scratch) {
+        using mesh_detail::smallest_corner;
+        using mesh_detail::SmallestCorner;
+        const double tan_repair = std::tan(knot::angle_floor);
+        auto at = [&](std::int32_t v) -> const dvec3& {
+            return vertices[static_cast<std::size_t>(v)];
+        };
         const Ring& p = parent;
         std::vector<Anchor>& anchors = scratch.anchors;
         anchors.clear();
         for (std::size_t at : anchors_) {
             const dvec3 d = position(composite_[at]) - p.center;
             const double angle = std::atan2(glm::dot(d, p.e2), glm::dot(d, p.e1));
-            const auto desired = static_cast<std::int64_t>(std::llround(angle / two_pi * p.count));
+            auto desired = static_cast<std::int64_t>(std::llround(angle / two_pi * p.count));
+            // The forced step's parent edge next to the azimuth when the nearest one points at
+            // the anchor (a flat knot: a child in the parent ring's plane), so it is no sliver.
+            auto forced = [&](std::int64_t j) {
+                const std::int32_t first = p.first_vertex;
+                auto index = [&](std::int64_t i) {
+                    return first + static_cast<std::int32_t>(((i % p.count) + p.count) % p.count);
+                };
+                return smallest_corner(vertices[static_cast<std::size_t>(index(j))],
+                                       vertices[static_cast<std::size_t>(index(j + 1))],
+                                       position(composite_[at]))
+                    .radians();
+            };
+            if (forced(desired) < knot::angle_floor) {
+                const double here = forced(desired), before = forced(desired - 1),
+                             after = forced(desired + 1);
+                if (std::max(before, after) > here) desired += before > after ? -1 : 1;
+            }
             anchors.push_back({at, ((desired % p.count) + p.count) % p.count});
         }
 
@@ -519,6 +546,17 @@ public:
                     const double tp =
                         static_cast<double>(jp - j0) / static_cast<double>(parent_steps);
                     advance_parent = tp < tc;
+                    // Where the arc-length merge would make a sliver (a child vertex nearly in
+                    // line with a parent edge, or a far one), take the other step if its
+                    // triangle is better: any order of the two runs' steps is a valid stitch.
+                    const SmallestCorner parent_step =
+                        smallest_corner(at(pv(jp)), at(pv(jp + 1)), at(c(kc)));
+                    const SmallestCorner child_step =
+                        smallest_corner(at(pv(jp)), at(c(kc + 1)), at(c(kc)));
+                    const SmallestCorner& chosen = advance_parent ? parent_step : child_step;
+                    const SmallestCorner& other = advance_parent ? child_step : parent_step;
+                    if (chosen.below(tan_repair) && other.radians() > chosen.radians())
+                        advance_parent = !advance_parent;
                 }
                 if (advance_parent) {
                     sink.add(pv(jp), pv(jp + 1), c(kc));
@@ -559,8 +597,18 @@ private:
         return child_vertices_[first_vertex_[v.ring] + static_cast<std::size_t>(v.local)];
     }
 
+    // The bridge between rings a and b: their nearest vertices, unless those nearly touch. A
+    // bridge is a composite edge walked both ways, each time fanned to a parent vertex, so its
+    // two triangles have an angle of about its length over the distance to the parent ring; the
+    // bridge is the shortest pair no shorter than min_bridge_slope of that distance (or, where
+    // no pair is that long, the longest).
     Edge nearest(std::size_t a, std::size_t b) const {
+        const double reach =
+            std::max(glm::distance(ring(a).center, parent_center_) + ring(a).radius,
+                     glm::distance(ring(b).center, parent_center_) + ring(b).radius);
+        const double shortest = min_bridge_slope * (reach + parent_radius_);
         Edge best{std::numeric_limits<double>::infinity(), a, b, 0, 0};
+        Edge longest_short{-1.0, a, b, 0, 0};
         const std::span<const dvec3> va(child_vertices_.data() + first_vertex_[a],
                                         first_vertex_[a + 1] - first_vertex_[a]);
         const std::span<const dvec3> vb(child_vertices_.data() + first_vertex_[b],
@@ -568,10 +616,11 @@ private:
         for (std::size_t i = 0; i < va.size(); ++i)
             for (std::size_t j = 0; j < vb.size(); ++j) {
                 const double d = glm::distance(va[i], vb[j]);
-                if (d < best.distance)
-                    best = {d, a, b, static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)};
+                const Edge e{d, a, b, static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)};
+                if (d >= shortest ? d < best.distance : d > longest_short.distance)
+                    (d >= shortest ? best : longest_short) = e;
             }
-        return best;
+        return std::isfinite(best.distance) ? best : longest_short;
     }
 
     // Depth-first walk of the rings from `root`, each ring entered at the vertex its bridge
@@ -647,7 +696,12 @@ private:
         }
     }
 
+    // tan 2 degrees: twice the contract's floor, for the bridge's slant as seen from the parent.
+    static constexpr double min_bridge_slope = 0.035;
+
     const std::vector<Ring>& rings_;
+    dvec3 parent_center_{0.0};
+    double parent_radius_ = 0.0;
     std::vector<std::int32_t> children_;
     std::vector<std::size_t> first_vertex_; // child ring a's vertices: [first_vertex_[a], [a + 1])
     std::vector<dvec3> child_vertices_;
@@ -665,6 +719,87 @@ public:
         std::vector<std::int64_t> parent_index;
         std::vector<double> arc;
     };
+};
+
+// The composite stitch fans a ring vertex to neighbours that the arc-length merge happens to
+// pair, and a bridge between nearly touching rings is a tiny edge with a triangle on each side:
+// slivers a different diagonal avoids. Where a stitch has an angle under the contract's floor, the
+// knot patches' flips (knot::flip_to_raise_angles: nearly flat pairs only, so the surface stays
+// where it was) choose its diagonals again. The rings' edges are the stitch's boundary and never
+// flip, and no flip joins two vertices of one ring, so every new edge is one that no other part
+// of the mesh can have: the mesh stays a closed 2-manifold.
+class StitchFlipper {
+public:
+    void improve(const std::vector<Ring>& rings, const std::vector<char>& shared_ring,
+                 std::int32_t parent, std::span<const std::int32_t> children,
+                 const std::vector<dvec3>& vertices, std::span<std::int32_t> triangles) {
+        const double tan_floor = std::tan(knot::angle_floor);
+        bool below = false;
+        for (std::size_t t = 0; t < triangles.size() && !below; t += 3)
+            below = mesh_detail::smallest_corner(at(vertices, triangles[t]),
+                                                 at(vertices, triangles[t + 1]),
+                                                 at(vertices, triangles[t + 2]))
+                        .below(tan_floor);
+        if (!below) return;
+        // Local points: the knot's rings one after another, each ring its own group.
+        ranges_.clear();
+        points_.clear();
+        global_.clear();
+        group_.clear();
+        ring_of_point_.clear();
+        auto add_ring = [&](std::int32_t r) {
+            const Ring& ring = rings[static_cast<std::size_t>(r)];
+            ranges_.push_back(
+                {ring.first_vertex, ring.count, static_cast<std::int32_t>(points_.size())});
+            for (std::int32_t j = 0; j < ring.count; ++j) {
+                points_.push_back(at(vertices, ring.first_vertex + j));
+                global_.push_back(ring.first_vertex + j);
+                ring_of_point_.push_back(r);
+                group_.push_back(static_cast<std::int32_t>(ranges_.size()));
+            }
+        };
+        add_ring(parent);
+        for (const std::int32_t child : children)
+            add_ring(child);
+        // A ring only this stitch uses may get chords (a flat knot's parent ring needs them); a
+        // ring of two stitches (a child's ring that is the next knot's parent ring) may not, or
+        // both could make the same one.
+        for (std::size_t l = 0; l < points_.size(); ++l)
+            if (!shared_ring[static_cast<std::size_t>(ring_of_point_[l])])
+                group_[l] = -1 - static_cast<std::int32_t>(l);
+        std::sort(ranges_.begin(), ranges_.end(),
+                  [](const Range& x, const Range& y) { return x.first < y.first; });
+        auto local = [&](std::int32_t v) {
+            const auto hit = std::upper_bound(
+                ranges_.begin(), ranges_.end(), v,
+                [](std::int32_t value, const Range& range) { return value < range.first; });
+            const Range& range = *(hit - 1);
+            return range.local + (v - range.first);
+        };
+        faces_.clear();
+        for (std::size_t t = 0; t < triangles.size(); t += 3)
+            faces_.push_back(
+                {local(triangles[t]), local(triangles[t + 1]), local(triangles[t + 2])});
+        if (!knot::flip_to_raise_angles(points_, group_, faces_, max_passes)) return;
+        for (std::size_t f = 0; f < faces_.size(); ++f)
+            for (std::size_t c = 0; c < 3; ++c)
+                triangles[3 * f + c] = global_[static_cast<std::size_t>(faces_[f][c])];
+    }
+
+private:
+    // Each flip raises a pair's smallest angle, so passes end; the cap bounds the cost.
+    static constexpr int max_passes = 8;
+    struct Range {
+        std::int32_t first, count, local; // mesh vertex first + i is local point local + i
+    };
+    static const dvec3& at(const std::vector<dvec3>& vertices, std::int32_t v) {
+        return vertices[static_cast<std::size_t>(v)];
+    }
+    std::vector<Range> ranges_;
+    std::vector<dvec3> points_;
+    // Per local point: its mesh index, the ring it is on, and its group for the flips.
+    std::vector<std::int32_t> global_, ring_of_point_, group_;
+    std::vector<std::array<std::int32_t, 3>> faces_;
 };
 
 } // namespace
@@ -1039,8 +1174,9 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     std::vector<Ring> rings;
     std::vector<Band> bands;
     std::vector<std::int32_t> ring_of(node_count, -1);
-    // Refinement: the ring each knot child's tube starts from (-1 elsewhere).
-    std::vector<std::int32_t> start_ring_of(options.refine ? node_count : 0, -1);
+    // The ring each knot child's tube starts from (-1 elsewhere): every knot child when refining,
+    // thin children far from their knot in the direct method.
+    std::vector<std::int32_t> start_ring_of(node_count, -1);
     rings.reserve(node_count + node_count / 8 + 1);
     for (const std::size_t i : order) {
         if ((i & 4095) == 0 && options.control.cancelled()) throw CancelledError();
@@ -1098,12 +1234,30 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
             link_band(rings, bands, parent_ring, lower);
             below = turn;
         }
-        const bool starts_at_knot = options.refine && !continues_branch;
+        // Direct method: the composite stitch joins the parent's ring to the children's rings,
+        // so a child ring far from the knot gives the stitch the slivers of a long band (edge /
+        // length, "Triangle quality"). A thin child whose ring is farther than max_band_aspect of
+        // its ring edge (counting the parent's width, which the stitch spans too) starts from a
+        // ring that close instead, at most half way along its first segment; the long band
+        // beyond it gets split like any other.
+        double direct_start = 0.0;
+        if (!options.refine && !continues_branch) {
+            const int count =
+                ring_count_for(ring.radius, piece_max_radius[static_cast<std::size_t>(piece[i])],
+                               options.resolution);
+            const double edge = 2.0 * ring.radius * std::sin(0.5 * two_pi / count);
+            const double segment = glm::distance(ring.center, from.center);
+            const double span = max_band_aspect * edge - from.radius - ring.radius;
+            if (segment > span)
+                direct_start =
+                    std::clamp(span, std::min(from.radius, 0.5 * segment), 0.5 * segment);
+        }
+        const bool starts_at_knot = !continues_branch && (options.refine || direct_start > 0.0);
         if (starts_at_knot) {
             // The child's tube starts at a ring of the knot patch, placed along the child's
             // first segment once the knot is built (step 4a); until then it sits at the knot.
             Ring start;
-            start.center = from.center;
+            start.center = from.center + direct_start * raw;
             start.axis = raw;
             start.radius = ring.radius;
             start.node = ring.node;
@@ -1147,7 +1301,8 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                   static_cast<std::int32_t>(child_count(i))};
         for (std::int32_t c = child_total[i]; c < child_total[i + 1]; ++c) {
             const auto child = static_cast<std::size_t>(children[static_cast<std::size_t>(c)]);
-            knot_children.push_back(options.refine ? start_ring_of[child] : ring_of[child]);
+            knot_children.push_back(start_ring_of[child] >= 0 ? start_ring_of[child]
+                                                              : ring_of[child]);
         }
         knots.push_back(knot);
     }
@@ -1352,9 +1507,8 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                          parent, plan_scratch);
         parent.count = std::max(parent.count, static_cast<std::int32_t>(leaves));
     }
-    // 5a. Long bands get extra rings (refined meshes only: the direct method stays the paper's,
-    //     its knots keep their slivers, and its triangle counts are compared with Table 1).
-    if (options.refine) split_long_bands(rings, bands);
+    // 5a. Long bands get extra rings (the contract's 1 degree floor holds for both methods).
+    split_long_bands(rings, bands);
     std::vector<dvec3> vertices;
     {
         std::int64_t next = 0;
@@ -1427,12 +1581,31 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     for (const Band& band : bands)
         stitch_band(rings[static_cast<std::size_t>(band.lower)],
                     rings[static_cast<std::size_t>(band.upper)], sink);
-    for (std::size_t k = 0; k < knots.size(); ++k) {
-        if ((k & 1023) == 0 && options.control.cancelled()) throw CancelledError();
-        const Knot& knot = knots[k];
-        if (plan_of[k] >= 0)
+    {
+        StitchFlipper flipper;
+        std::vector<char> stitches_of_ring(rings.size(), 0), shared_ring(rings.size(), 0);
+        for (std::size_t k = 0; k < knots.size(); ++k) {
+            if (plan_of[k] < 0) continue;
+            ++stitches_of_ring[static_cast<std::size_t>(knots[k].parent_ring)];
+            for (std::int32_t c = 0; c < knots[k].child_count; ++c)
+                ++stitches_of_ring[static_cast<std::size_t>(
+                    knot_children[static_cast<std::size_t>(knots[k].first_child + c)])];
+        }
+        for (std::size_t r = 0; r < rings.size(); ++r)
+            shared_ring[r] = stitches_of_ring[r] > 1;
+        for (std::size_t k = 0; k < knots.size(); ++k) {
+            if ((k & 1023) == 0 && options.control.cancelled()) throw CancelledError();
+            const Knot& knot = knots[k];
+            if (plan_of[k] < 0) continue;
+            const std::size_t first_triangle = mesh.triangles.size() / 3;
             planned[static_cast<std::size_t>(plan_of[k])].stitch(
-                rings[static_cast<std::size_t>(knot.parent_ring)], sink, plan_scratch);
+                rings[static_cast<std::size_t>(knot.parent_ring)], vertices, sink, plan_scratch);
+            flipper.improve(
+                rings, shared_ring, knot.parent_ring,
+                std::span<const std::int32_t>(knot_children.data() + knot.first_child,
+                                              static_cast<std::size_t>(knot.child_count)),
+                vertices, std::span<std::int32_t>(mesh.triangles).subspan(3 * first_triangle));
+        }
     }
     // The refined knots' patches: branch b's ring vertex k is the tube ring's vertex
     // patch_index(b, k) (the map is an involution), interior vertices follow the rings.

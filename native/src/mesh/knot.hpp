@@ -135,6 +135,13 @@ bool patch_has_angle_below(const dvec3& centre, std::span<const KnotBranch> bran
 bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
                           KnotPatch& patch);
 
+// The same flips on any triangle set indexing `points` (the direct method's knot stitches): edges
+// of one face only are its boundary and never flip, nor does a flip join two points of the same
+// `group` (a ring two stitches share: both could make the same chord). At most `passes` passes;
+// returns whether anything flipped.
+bool flip_to_raise_angles(std::span<const dvec3> points, std::span<const std::int32_t> group,
+                          std::vector<std::array<std::int32_t, 3>>& faces, int passes);
+
 // Where an angle under 1 degree is left after the flips: long interior edges split against a
 // size that grows away from the rings, new vertices relaxed along the surface, flips in between
 // (ring vertices and free points never move). Kept only when the smallest angle improves and the

@@ -44,6 +44,8 @@ std::uint64_t edge_key(std::int32_t u, std::int32_t v) {
 struct Work {
     std::vector<dvec3> p;
     std::vector<char> fixed;
+    // Optional: no flip may join two vertices of the same group (one ring of a direct knot).
+    std::vector<std::int32_t> group;
     std::vector<Face> faces;
     std::unordered_map<std::uint64_t, std::int32_t> edge_face; // directed edge -> face
 
@@ -91,6 +93,9 @@ bool flip_pass(Work& w) {
             const Face G = w.faces[static_cast<std::size_t>(g)];
             const std::int32_t d = G[static_cast<std::size_t>((corner(G, b) + 2) % 3)];
             if (c == d || w.edge_face.count(edge_key(c, d)) || w.edge_face.count(edge_key(d, c)))
+                continue;
+            if (!w.group.empty() &&
+                w.group[static_cast<std::size_t>(c)] == w.group[static_cast<std::size_t>(d)])
                 continue;
             const dvec3 &pa = w.at(a), &pb = w.at(b), &pc = w.at(c), &pd = w.at(d);
             if (!mesh_detail::flip_improves(pa, pb, pc, pd)) continue;
@@ -259,6 +264,20 @@ bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branc
     if (patch_self_intersects(centre, branches, result)) return false;
     patch = std::move(result);
     return true;
+}
+
+bool flip_to_raise_angles(std::span<const dvec3> points, std::span<const std::int32_t> group,
+                          std::vector<std::array<std::int32_t, 3>>& faces, int passes) {
+    Work w;
+    w.p.assign(points.begin(), points.end());
+    w.group.assign(group.begin(), group.end());
+    w.faces = std::move(faces);
+    w.index();
+    bool flipped = false;
+    for (int pass = 0; pass < passes && flip_pass(w); ++pass)
+        flipped = true;
+    faces = std::move(w.faces);
+    return flipped;
 }
 
 namespace {

@@ -1,12 +1,18 @@
-// Hand-built skeletons for the mesh tests: trunks, bends, forks, degenerate input.
+// Hand-built skeletons for the mesh tests (trunks, bends, forks, degenerate input) and the
+// contract's triangle floor measured on a mesh.
 #pragma once
 
+#include "ramus/mesh.hpp"
 #include "ramus/skeleton.hpp"
 
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
 
 namespace ramus::test {
 
@@ -53,6 +59,54 @@ private:
 inline glm::dvec3 direction(double polar, double azimuth) {
     const double p = glm::radians(polar), a = glm::radians(azimuth);
     return {std::sin(p) * std::cos(a), std::sin(p) * std::sin(a), std::cos(p)};
+}
+
+// The smallest angle (degrees) of the mesh's triangles outside the tip caps, computed here from
+// the output alone. A tip's cap is the fan around its apex: of the vertices that carry a
+// childless node, the one farthest along the node's last segment (for a wrapped tip, the apex
+// point its knot's hull wraps).
+inline double min_angle_away_from_tips(const Skeleton& skeleton, const Mesh& mesh) {
+    const std::size_t nodes = skeleton.size(), vertices = mesh.vertex_count();
+    std::vector<char> has_child(nodes, 0);
+    for (std::size_t i = 0; i < nodes; ++i)
+        if (skeleton.parent[i] != no_node)
+            has_child[static_cast<std::size_t>(skeleton.parent[i])] = 1;
+    auto position = [&](std::size_t v) {
+        return glm::dvec3(mesh.positions[3 * v], mesh.positions[3 * v + 1],
+                          mesh.positions[3 * v + 2]);
+    };
+    std::vector<std::int64_t> apex(nodes, -1);
+    std::vector<double> farthest(nodes, -std::numeric_limits<double>::infinity());
+    for (std::size_t v = 0; v < vertices; ++v) {
+        const auto n = static_cast<std::size_t>(mesh.node[v]);
+        const NodeId parent = skeleton.parent[n];
+        if (has_child[n] || parent == no_node) continue;
+        const glm::dvec3 along =
+            skeleton.position[n] - skeleton.position[static_cast<std::size_t>(parent)];
+        const double reach = glm::dot(position(v) - skeleton.position[n], along);
+        if (reach > farthest[n]) farthest[n] = reach, apex[n] = static_cast<std::int64_t>(v);
+    }
+    std::vector<char> is_apex(vertices, 0);
+    for (const std::int64_t v : apex)
+        if (v >= 0) is_apex[static_cast<std::size_t>(v)] = 1;
+    double smallest = 180.0;
+    for (std::size_t f = 0; f < mesh.triangle_count(); ++f) {
+        std::size_t corner[3];
+        bool tip = false;
+        for (int k = 0; k < 3; ++k) {
+            corner[k] = static_cast<std::size_t>(mesh.triangles[3 * f + k]);
+            tip = tip || is_apex[corner[k]];
+        }
+        if (tip) continue;
+        for (int k = 0; k < 3; ++k) {
+            const glm::dvec3 p = position(corner[k]);
+            const glm::dvec3 u = position(corner[(k + 1) % 3]) - p,
+                             w = position(corner[(k + 2) % 3]) - p;
+            smallest = std::min(
+                smallest, glm::degrees(std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w))));
+        }
+    }
+    return smallest;
 }
 
 } // namespace ramus::test

@@ -1,6 +1,7 @@
 // The quality contract of the direct method (JUNCTIONS.md) judged by the CGAL checker: one closed
-// 2-manifold sphere per root, outward, nothing degenerate, no NaN, indices in range. The direct
-// method is expected to self-intersect at knots: those counts are printed, not asserted.
+// 2-manifold sphere per root, outward, nothing degenerate, no NaN, indices in range, and the 1
+// degree floor on triangle angles away from tips. The direct method is expected to self-intersect
+// at knots: those counts are printed, not asserted.
 #include "mesh/mesh_check.hpp"
 #include "mesh/mesh_test_util.hpp"
 #include "ramus/mesh.hpp"
@@ -18,6 +19,7 @@ struct Judged {
     Mesh mesh;
     MeshStats stats;
     MeshCheck check;
+    double min_angle_away_from_tips = 180.0;
 };
 
 Judged judge(const Skeleton& skeleton, int resolution = 8) {
@@ -26,6 +28,7 @@ Judged judge(const Skeleton& skeleton, int resolution = 8) {
     options.resolution = resolution;
     j.mesh = mesh_direct(skeleton, options, &j.stats);
     j.check = check_mesh(j.mesh.positions, j.mesh.triangles);
+    j.min_angle_away_from_tips = min_angle_away_from_tips(skeleton, j.mesh);
     return j;
 }
 
@@ -44,6 +47,7 @@ TEST(MeshDirect, SingleSegmentIsAClosedTube) {
         b.to(r, {0, 0, 1}, 0.1);
         const Judged j = judge(b.done(), resolution);
         expect_contract(j, 1, "segment at resolution " + std::to_string(resolution));
+        EXPECT_GE(j.min_angle_away_from_tips, 1.0);
         EXPECT_EQ(j.check.self_intersections, 0);
         EXPECT_GT(j.check.min_angle_deg, 1.0);
         // Root ring (thickest) gets the full resolution; the band, a root fan and a tip cone.
@@ -61,17 +65,24 @@ TEST(MeshDirect, ResolutionRuleThinsRingsBySquareRootOfRadius) {
     MeshOptions options;
     options.resolution = 12;
     const Mesh mesh = mesh_direct(s, options);
+    // Vertices in each node's own contour plane: its ring (and the root's fan centre). The thin
+    // tip's long band also gets extra rings of its node ("Triangle quality"), off that plane.
+    auto ring_sizes = [&](const Mesh& m, std::size_t* out) {
+        for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+            const NodeId n = m.node[v];
+            const double z = s.position[static_cast<std::size_t>(n)].z;
+            out[n] += std::abs(m.positions[3 * v + 2] - z) < 1e-6 ? 1 : 0;
+        }
+    };
     std::size_t per_node[3] = {0, 0, 0};
-    for (NodeId n : mesh.node)
-        ++per_node[n];
+    ring_sizes(mesh, per_node);
     EXPECT_EQ(per_node[0], 12u + 1u); // ring + root fan centre
     EXPECT_EQ(per_node[1], 10u);      // round(12 * sqrt(0.64)) = round(9.6)
-    EXPECT_EQ(per_node[2], 6u + 1u);  // the floor of half the resolution, + tip apex
+    EXPECT_EQ(per_node[2], 6u);       // the floor of half the resolution
     options.resolution = 5;
     std::size_t low[3] = {0, 0, 0};
-    for (NodeId n : mesh_direct(s, options).node)
-        ++low[n];
-    EXPECT_EQ(low[2], 3u + 1u); // ceil(5 / 2) = 3
+    ring_sizes(mesh_direct(s, options), low);
+    EXPECT_EQ(low[2], 3u); // ceil(5 / 2) = 3
 }
 
 TEST(MeshDirect, BendsIncludingSharpOnesNeverCrossRings) {
@@ -90,6 +101,7 @@ TEST(MeshDirect, BendsIncludingSharpOnesNeverCrossRings) {
                                          std::to_string(length) + " res " +
                                          std::to_string(resolution);
                 expect_contract(j, 1, what);
+                EXPECT_GE(j.min_angle_away_from_tips, 1.0) << what;
                 if (bend < 120.0) {
                     // Below the fold threshold the crossing rule keeps every band clear.
                     EXPECT_EQ(j.check.self_intersections, 0) << what;
@@ -125,9 +137,13 @@ Skeleton fork(int k, double angle, double ratio, bool coplanar, bool with_leader
     return b.done();
 }
 
+// The 1 degree floor holds on every fork but the flat ones: children at 90 degrees lie in the
+// parent ring's plane, where a parent edge can point straight at a child vertex and neither the
+// stitch's choices nor the flips (nearly flat pairs only) avoid the sliver; they are held to 0.4
+// degrees (docs/algorithm.md, "Triangle quality").
 TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
-    long worst = 0, total = 0, meshes = 0;
-    double min_angle = 180.0;
+    long worst = 0, total = 0, meshes = 0, under_floor = 0;
+    double min_angle = 180.0, min_away_from_tips = 180.0;
     std::string worst_case;
     for (int k : {2, 3, 4, 5, 8})
         for (double angle : {5.0, 20.0, 45.0, 90.0, 135.0, 175.0})
@@ -141,6 +157,11 @@ TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
                             " ratio " + std::to_string(ratio) + " layout " +
                             std::to_string(layout) + " res " + std::to_string(resolution);
                         expect_contract(j, 1, what);
+                        const double floor = angle == 90.0 ? 0.4 : 1.0;
+                        EXPECT_GE(j.min_angle_away_from_tips, floor) << what;
+                        under_floor += j.min_angle_away_from_tips < 1.0 ? 1 : 0;
+                        min_away_from_tips =
+                            std::min(min_away_from_tips, j.min_angle_away_from_tips);
                         ++meshes;
                         total += j.check.self_intersections;
                         min_angle = std::min(min_angle, j.check.min_angle_deg);
@@ -150,8 +171,46 @@ TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
                         }
                     }
     std::printf("[ knots ] %ld forks: %ld self-intersecting pairs in all (expected in the direct "
-                "method), worst %ld (%s), min angle %.3f deg\n",
-                meshes, total, worst, worst_case.c_str(), min_angle);
+                "method), worst %ld (%s), min angle %.3f deg, away from tips %.3f deg, %ld forks "
+                "under 1 deg\n",
+                meshes, total, worst, worst_case.c_str(), min_angle, min_away_from_tips,
+                under_floor);
+}
+
+// Thin twigs far longer than their ring edges (a fork of radius-0.01 children 3 long): without
+// the start ring near the knot, the stitch would join the parent ring to rings 3 away (0.27
+// degrees); the twigs' tubes get extra rings on their cylinder, and the floor holds.
+TEST(MeshDirect, LongThinChildrenStartNearTheirKnotAndGetExtraRings) {
+    SkeletonBuilder b;
+    const NodeId root = b.root({0, 0, 0}, 0.1);
+    const NodeId knot = b.to(root, {0, 0, 1}, 0.1);
+    const NodeId twigs[2] = {b.step(knot, direction(30.0, 0.0), 3.0, 0.01),
+                             b.step(knot, direction(30.0, 180.0), 3.0, 0.01)};
+    const Skeleton s = b.done();
+    const Judged j = judge(s, 8);
+    expect_contract(j, 1, "long thin twigs");
+    EXPECT_GE(j.min_angle_away_from_tips, 1.0);
+    EXPECT_EQ(j.check.self_intersections, 0);
+    for (const NodeId twig : twigs) {
+        const glm::dvec3 from = s.position[static_cast<std::size_t>(knot)];
+        const glm::dvec3 axis = glm::normalize(s.position[static_cast<std::size_t>(twig)] - from);
+        std::size_t on_tube = 0, off_tube = 0, near_knot = 0;
+        for (std::size_t i = 0; i < j.mesh.vertex_count(); ++i) {
+            if (j.mesh.node[i] != twig) continue;
+            const glm::dvec3 p(j.mesh.positions[3 * i], j.mesh.positions[3 * i + 1],
+                               j.mesh.positions[3 * i + 2]);
+            const double along = glm::dot(p - from, axis);
+            const double off_axis = glm::length(p - from - along * axis);
+            if (along > 3.0 + 1e-4) continue; // the tip's cap apex
+            (std::abs(off_axis - 0.01) < 1e-5 ? on_tube : off_tube) += 1;
+            near_knot += along < 1.0 ? 1 : 0;
+        }
+        EXPECT_EQ(off_tube, 0u);
+        EXPECT_GT(near_knot, 0u); // a ring well before the segment's end
+        // Ring edge 0.014 (4 vertices): the start ring is at most 40 * 0.014 = 0.57 from the
+        // knot, and the rest, over 2.4 long, needs pieces of at most 0.57: at least 6 rings.
+        EXPECT_GE(on_tube, 6u * 4u);
+    }
 }
 
 TEST(MeshDirect, KnotAtARootAndNestedKnots) {

@@ -43,53 +43,6 @@ struct Verdict {
     std::string summary;
 };
 
-// The smallest angle (degrees) of the mesh's triangles outside the tip caps, computed here from
-// the output alone. A tip's cap is the fan around its apex: of the vertices that carry a
-// childless node, the one farthest along the node's last segment (for a wrapped tip, the apex
-// point its knot's hull wraps).
-double min_angle_away_from_tips(const Skeleton& skeleton, const Mesh& mesh) {
-    const std::size_t nodes = skeleton.size(), vertices = mesh.vertex_count();
-    std::vector<char> has_child(nodes, 0);
-    for (std::size_t i = 0; i < nodes; ++i)
-        if (skeleton.parent[i] != no_node)
-            has_child[static_cast<std::size_t>(skeleton.parent[i])] = 1;
-    auto position = [&](std::size_t v) {
-        return dvec3(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
-    };
-    std::vector<std::int64_t> apex(nodes, -1);
-    std::vector<double> farthest(nodes, -std::numeric_limits<double>::infinity());
-    for (std::size_t v = 0; v < vertices; ++v) {
-        const auto n = static_cast<std::size_t>(mesh.node[v]);
-        const NodeId parent = skeleton.parent[n];
-        if (has_child[n] || parent == no_node) continue;
-        const dvec3 along =
-            skeleton.position[n] - skeleton.position[static_cast<std::size_t>(parent)];
-        const double reach = glm::dot(position(v) - skeleton.position[n], along);
-        if (reach > farthest[n]) farthest[n] = reach, apex[n] = static_cast<std::int64_t>(v);
-    }
-    std::vector<char> is_apex(vertices, 0);
-    for (const std::int64_t v : apex)
-        if (v >= 0) is_apex[static_cast<std::size_t>(v)] = 1;
-    double smallest = 180.0;
-    for (std::size_t f = 0; f < mesh.triangle_count(); ++f) {
-        std::size_t corner[3];
-        bool tip = false;
-        for (int k = 0; k < 3; ++k) {
-            corner[k] = static_cast<std::size_t>(mesh.triangles[3 * f + k]);
-            tip = tip || is_apex[corner[k]];
-        }
-        if (tip) continue;
-        for (int k = 0; k < 3; ++k) {
-            const dvec3 p = position(corner[k]);
-            const dvec3 u = position(corner[(k + 1) % 3]) - p,
-                        w = position(corner[(k + 2) % 3]) - p;
-            smallest = std::min(
-                smallest, glm::degrees(std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w))));
-        }
-    }
-    return smallest;
-}
-
 // Nodes the mesher treats as one (its cleaning rules, docs/algorithm.md): a child ending where
 // its parent ends (zero length) or where an earlier sibling ends (a duplicated branch). The mesh
 // names such a node by its representative, and the representative's ring or patch carries the
@@ -640,16 +593,47 @@ std::vector<GrammarCase> grammar_cases() {
     return cases;
 }
 
+std::string grammar_case_name(const ::testing::TestParamInfo<GrammarCase>& info) {
+    std::string n = std::filesystem::path(info.param.path).stem().string() + "_" +
+                    std::to_string(info.param.steps) + "_" + std::to_string(info.param.resolution);
+    for (char& ch : n)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+    return n + "_" + std::to_string(info.index);
+}
+
 INSTANTIATE_TEST_SUITE_P(Abop, RefinedGrammarTrees, ::testing::ValuesIn(grammar_cases()),
-                         [](const ::testing::TestParamInfo<GrammarCase>& info) {
-                             std::string n =
-                                 std::filesystem::path(info.param.path).stem().string() + "_" +
-                                 std::to_string(info.param.steps) + "_" +
-                                 std::to_string(info.param.resolution);
-                             for (char& ch : n)
-                                 if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                             return n + "_" + std::to_string(info.index);
-                         });
+                         grammar_case_name);
+
+// The same trees with refinement off (the direct method): closed, and the same 1 degree floor
+// away from tips (self-intersections are the direct method's, not counted here).
+class DirectGrammarTrees : public ::testing::TestWithParam<GrammarCase> {};
+
+TEST_P(DirectGrammarTrees, MeetTheFloor) {
+    const GrammarCase c = GetParam();
+    const std::string name = std::filesystem::path(c.path).filename().string();
+    const Grammar grammar = Grammar::parse(read_file(c.path), name);
+    for (const double width_scale : {c.width_scale, 0.01}) {
+        GrowOptions options;
+        options.derive.steps = c.steps;
+        options.resolution = c.resolution;
+        if (width_scale > 0.0) options.width_scale = width_scale;
+        options.refine = false;
+        const Tree tree = grow(grammar, options);
+        ASSERT_GT(tree.mesh.triangle_count(), 0u);
+        const MeshCheck check = check_mesh(tree.mesh.positions, tree.mesh.triangles, false);
+        EXPECT_TRUE(check.contract_ok(tree.skeleton.roots().size()))
+            << name << " width scale " << width_scale << ": " << check.summary();
+        const double floor = min_angle_away_from_tips(tree.skeleton, tree.mesh);
+        EXPECT_GE(floor, 1.0) << name << " width scale " << width_scale;
+        std::printf("[ direct tree ] %s steps %u res %d width scale %g: %llu triangles, min angle "
+                    "%.2f deg away from tips\n",
+                    name.c_str(), c.steps, c.resolution, width_scale,
+                    static_cast<unsigned long long>(tree.stats.triangles), floor);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Abop, DirectGrammarTrees, ::testing::ValuesIn(grammar_cases()),
+                         grammar_case_name);
 
 // A species of the add-on, parsed.
 Grammar species_grammar(const std::string& file) {

@@ -57,7 +57,7 @@ Tree grow(const Grammar& grammar, const GrowOptions& options) {
     tree.mesh = mesh_direct(tree.skeleton, mesh_options, &mesh_stats);
     tree.stats.collisions =
         collisions.valid() ? collisions.get() : find_collisions(tree.skeleton).count();
-    const MeshQuality quality = mesh_quality(tree.mesh);
+    const MeshQuality quality = mesh_quality(tree.mesh, options.threads);
     tree.stats.ms.refine = mesh_stats.refine_ms;
     tree.stats.ms.mesh = milliseconds_since(start) - mesh_stats.refine_ms;
 

@@ -99,7 +99,9 @@ struct MeshQuality {
     double share_under_10_deg = 0.0; // fraction of triangles whose smallest angle is under 10°
     std::uint64_t degenerate = 0;    // zero-area triangles
 };
-MeshQuality mesh_quality(const Mesh& mesh);
+// `threads`: 1 computes on the calling thread; 0 (one per core) or 2 and more may use a second
+// thread for large meshes (the figures do not depend on it).
+MeshQuality mesh_quality(const Mesh& mesh, int threads = 1);
 
 // Pairs of segments whose capsules (segment + its radius) intersect although the segments are not
 // adjacent in the tree. A segment is named by the node it ends at. Two segments count as adjacent

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -110,6 +111,52 @@ TEST(MeshIo, QualityFiguresAreSane) {
     EXPECT_GE(q.share_under_10_deg, 0.0);
     EXPECT_LT(q.share_under_10_deg, 1.0);
     EXPECT_EQ(q.degenerate, 0u);
+}
+
+// A strip of 120 000 right isosceles triangles (45 degrees) with one sliver in its second half:
+// the figures must be that sliver's angle, computed here, and the same on one thread and two (the
+// pass splits large meshes in halves); a degenerate triangle there must win over the sliver.
+TEST(MeshIo, QualityIsTheSameOnOneThreadAndTwo) {
+    Mesh mesh;
+    const int columns = 60001;
+    for (int i = 0; i < columns; ++i)
+        for (float y : {0.0f, 1.0f}) {
+            mesh.positions.insert(mesh.positions.end(), {static_cast<float>(i), y, 0.0f});
+            mesh.node.push_back(0);
+        }
+    for (std::int32_t i = 0; i + 1 < columns; ++i)
+        mesh.triangles.insert(mesh.triangles.end(),
+                              {2 * i, 2 * i + 2, 2 * i + 1, 2 * i + 1, 2 * i + 2, 2 * i + 3});
+    const std::size_t sliver_vertex = 2 * 45000 + 1; // (45000, 1) moves down to (45000, 0.01)
+    mesh.positions[3 * sliver_vertex + 1] = 0.01f;
+    // The smallest angle recomputed here, corner by corner with acos.
+    double expected = 180.0;
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        glm::dvec3 p[3];
+        for (int c = 0; c < 3; ++c) {
+            const auto v = static_cast<std::size_t>(mesh.triangles[3 * t + c]);
+            p[c] = {mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]};
+        }
+        for (int c = 0; c < 3; ++c) {
+            const glm::dvec3 u = glm::normalize(p[(c + 1) % 3] - p[c]);
+            const glm::dvec3 w = glm::normalize(p[(c + 2) % 3] - p[c]);
+            expected = std::min(expected, std::acos(glm::dot(u, w)) * 180.0 / M_PI);
+        }
+    }
+    const MeshQuality one = mesh_quality(mesh, 1), two = mesh_quality(mesh, 2);
+    ASSERT_GT(mesh.triangle_count(), 100000u);
+    EXPECT_LT(expected, 1.0);
+    EXPECT_NEAR(one.min_angle_deg, expected, 1e-6);
+    EXPECT_EQ(one.min_angle_deg, two.min_angle_deg);
+    EXPECT_EQ(one.share_under_10_deg, two.share_under_10_deg);
+    EXPECT_GT(one.share_under_10_deg, 0.0);
+    EXPECT_EQ(one.degenerate, 0u);
+    mesh.positions[3 * sliver_vertex + 1] = 0.0f; // now on the line through its neighbours
+    const MeshQuality flat_one = mesh_quality(mesh, 1), flat_two = mesh_quality(mesh, 0);
+    EXPECT_EQ(flat_one.degenerate, flat_two.degenerate);
+    EXPECT_GT(flat_one.degenerate, 0u);
+    EXPECT_EQ(flat_one.min_angle_deg, 0.0);
+    EXPECT_EQ(flat_two.min_angle_deg, 0.0);
 }
 
 } // namespace

@@ -418,6 +418,49 @@ public:
     }
     int extra_levels() const { return extra_levels_; }
 
+    // Does the bridge between sample bridge[0] of slice 0 and bridge[1] of slice 1 (at the split
+    // plane) leave each slice outward? A segment from a vertex of a convex polygon enters it
+    // exactly when it starts strictly inside the polygon's corner there; once outside, it never
+    // comes back.
+    bool bridge_clears_slices(const std::vector<Vertex> (&separated)[2],
+                              const int (&bridge)[2]) const {
+        for (int i = 0; i < 2; ++i) {
+            const std::vector<Vertex>& ring = separated[i];
+            const auto n = static_cast<int>(ring.size());
+            const dvec3& at = ring[static_cast<std::size_t>(bridge[i])].p;
+            const dvec3 out = separated[1 - i][static_cast<std::size_t>(bridge[1 - i])].p - at;
+            const dvec3 to_next = ring[static_cast<std::size_t>((bridge[i] + 1) % n)].p - at;
+            const dvec3 to_previous =
+                ring[static_cast<std::size_t>((bridge[i] + n - 1) % n)].p - at;
+            if (glm::dot(glm::cross(to_next, out), s_) > 0.0 &&
+                glm::dot(glm::cross(out, to_previous), s_) > 0.0)
+                return false;
+        }
+        return true;
+    }
+    // The shortest bridge between the candidate ends (each slice's hidden samples, or its run's
+    // last one) that clears both slices; false when there is none.
+    bool shortest_clear_bridge(const std::vector<int> (&runs)[2],
+                               const std::vector<Vertex> (&separated)[2], int (&bridge)[2]) const {
+        std::vector<int> candidates[2];
+        for (int i = 0; i < 2; ++i) {
+            const int n = children_[i].n, hidden = n - static_cast<int>(runs[i].size());
+            for (int u = hidden > 0 ? 1 : 0; u <= hidden; ++u)
+                candidates[i].push_back((runs[i].back() + u) % n);
+        }
+        double shortest = std::numeric_limits<double>::infinity();
+        bool found = false;
+        for (const int k0 : candidates[0])
+            for (const int k1 : candidates[1]) {
+                const int pair[2] = {k0, k1};
+                const double length = glm::distance(separated[0][static_cast<std::size_t>(k0)].p,
+                                                    separated[1][static_cast<std::size_t>(k1)].p);
+                if (length < shortest && bridge_clears_slices(separated, pair))
+                    shortest = length, bridge[0] = k0, bridge[1] = k1, found = true;
+            }
+        return found;
+    }
+
     // The 1 -> 2 split: the last merged contour (exactly two crossings) against the composite
     // contour of the separated ellipses joined by one bridge (Meyers et al. 1992). Samples of the
     // same ruling are matched (anchors); between anchors of one ellipse a quad, over each crossing
@@ -468,6 +511,13 @@ public:
                 if (d < nearest) nearest = d, bridge[i] = k;
             }
         }
+        // That bridge may run through one of the two slices (near-parallel children: a thin
+        // slice just clear of a fat one's edge, the fat end a far corner), and then the composite
+        // contour crosses itself; the shortest pair of candidates whose bridge stays outside both
+        // slices replaces it.
+        if (!bridge_clears_slices(separated, bridge) &&
+            !shortest_clear_bridge(runs, separated, bridge))
+            return false;
         // Composite: ellipse 0 from its bridge end round to it again, then ellipse 1 likewise.
         std::vector<const Vertex*> composite;
         for (int i = 0; i < 2; ++i)

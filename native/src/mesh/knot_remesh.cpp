@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <unordered_map>
 
 namespace ramus::knot {
@@ -161,12 +162,49 @@ struct Surface {
     }
 };
 
+// Would vertex v moved to q keep every triangle of its star facing along `up`, the normal of the
+// built patch where q lands, within 75 degrees? A relaxed vertex that leaves this cone folds its
+// star over its neighbours, or makes a chord across a sharp edge of the built patch: on the thin
+// wedge of a near-parallel hull, a triangle from one face of the wedge to the other, which cuts
+// through the triangles between them.
+bool star_stays_fan(const Work& w, std::span<const std::int32_t> star, std::int32_t v,
+                    const dvec3& q, const dvec3& up) {
+    constexpr double min_cosine = 0.26; // cos 75 degrees
+    for (const std::int32_t f : star) {
+        const Face& F = w.faces[static_cast<std::size_t>(f)];
+        const int c = corner(F, v);
+        const dvec3 n = glm::cross(w.at(F[static_cast<std::size_t>((c + 1) % 3)]) - q,
+                                   w.at(F[static_cast<std::size_t>((c + 2) % 3)]) - q);
+        const double length = glm::length(n);
+        if (!(length > 0.0) || !(glm::dot(n, up) > min_cosine * length)) return false;
+    }
+    return true;
+}
+
 // Tangential relaxation of the movable vertices: towards the centroid of their neighbours,
-// then back onto the original surface.
-void relax(Work& w, const Surface& surface, std::vector<std::int32_t>& hint, int iterations) {
+// then back onto the original surface. `guarded`: a move that would tilt the vertex's star away
+// from the built patch (star_stays_fan) is not taken.
+void relax(Work& w, const Surface& surface, std::vector<std::int32_t>& hint, int iterations,
+           bool guarded) {
     const std::size_t n = w.p.size();
     std::vector<dvec3> sum(n), normal(n);
     std::vector<int> count(n);
+    // Each vertex's faces, for the guard (the faces do not change while relaxing).
+    std::vector<std::int32_t> star_first, stars;
+    if (guarded) {
+        star_first.assign(n + 1, 0);
+        for (const Face& f : w.faces)
+            for (const std::int32_t v : f)
+                ++star_first[static_cast<std::size_t>(v) + 1];
+        for (std::size_t v = 0; v < n; ++v)
+            star_first[v + 1] += star_first[v];
+        stars.resize(3 * w.faces.size());
+        std::vector<std::int32_t> fill(star_first.begin(), star_first.end() - 1);
+        for (std::size_t f = 0; f < w.faces.size(); ++f)
+            for (const std::int32_t v : w.faces[f])
+                stars[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] =
+                    static_cast<std::int32_t>(f);
+    }
     for (int it = 0; it < iterations; ++it) {
         std::fill(sum.begin(), sum.end(), dvec3(0.0));
         std::fill(normal.begin(), normal.end(), dvec3(0.0));
@@ -187,7 +225,20 @@ void relax(Work& w, const Surface& surface, std::vector<std::int32_t>& hint, int
             if (!(length > 0.0)) continue;
             const dvec3 nv = normal[v] / length;
             const dvec3 move = sum[v] / static_cast<double>(count[v]) - w.p[v];
-            w.p[v] = surface.project(w.p[v] + 0.5 * (move - glm::dot(move, nv) * nv), hint[v]);
+            std::int32_t landed = hint[v];
+            const dvec3 q =
+                surface.project(w.p[v] + 0.5 * (move - glm::dot(move, nv) * nv), landed);
+            if (guarded) {
+                const auto& under = surface.faces[static_cast<std::size_t>(landed)];
+                const std::span<const std::int32_t> star(
+                    stars.data() + star_first[v],
+                    static_cast<std::size_t>(star_first[v + 1] - star_first[v]));
+                if (!star_stays_fan(w, star, static_cast<std::int32_t>(v), q,
+                                    mesh_detail::unit_normal(under[0], under[1], under[2])))
+                    continue;
+            }
+            w.p[v] = q;
+            hint[v] = landed;
         }
     }
 }
@@ -267,7 +318,7 @@ namespace {
 // which keep the surface exactly); `move_built` lets the patch's own interior vertices move too
 // (otherwise only the new ones do).
 bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, KnotPatch& patch,
-                 int relaxation, bool move_built) {
+                 int relaxation, bool move_built, bool guarded = false) {
     PatchWork work(centre, branches, patch, move_built);
     Work& w = work.w;
     const double before = w.worst();
@@ -356,10 +407,10 @@ bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, Knot
         }
         for (int pass = 0; pass < 4 && flip_pass(w); ++pass) {
         }
-        relax(w, surface, hint, relaxation);
+        relax(w, surface, hint, relaxation, guarded);
     }
     for (int pass = 0; pass < 3; ++pass) {
-        relax(w, surface, hint, relaxation);
+        relax(w, surface, hint, relaxation, guarded);
         for (int flips = 0; flips < 4 && flip_pass(w); ++flips) {
         }
     }
@@ -376,10 +427,14 @@ bool refine_once(const dvec3& centre, std::span<const KnotBranch> branches, Knot
 bool refine_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
                          KnotPatch& patch) {
     // Relaxed first, then less, then only the new vertices; where all fail the local check,
-    // splits and flips alone.
+    // relaxed again with every move that tilts a star away from the built patch refused (on the
+    // thin wedges of near-parallel hulls, free relaxation makes chords from one face of the wedge
+    // to the other; the guard is last because it also holds back moves that the attempts before
+    // it take safely, on the sweep's steep split bands), then splits and flips alone.
     return refine_once(centre, branches, patch, 3, true) ||
            refine_once(centre, branches, patch, 1, true) ||
            refine_once(centre, branches, patch, 3, false) ||
+           refine_once(centre, branches, patch, 3, true, true) ||
            refine_once(centre, branches, patch, 0, false);
 }
 

@@ -144,17 +144,8 @@ struct GridResult {
     double worst_share_under_10 = 0.0;
 };
 
-// The knots of the default grid that keep an angle under the contract's 1 degree: near-parallel
-// hulls (a fork of 0.5 degrees whose sweep fails the local check, a fan of three at 5 degrees)
-// whose rings sit tens of radii out, where a thin ring's short edge faces a far ring vertex and
-// the refined patch fails the local check (docs/algorithm.md, "Triangle quality").
-bool under_floor_expected(const std::string& name) {
-    return name == "fork 0.500000 ratio 0.050000 az 180 res 5" ||
-           name == "fan 3 polar 5.000000 res 12";
-}
-
-// `assert_floor`: every knot but the named exceptions has its patch's smallest angle at 1 degree
-// or more.
+// `assert_floor`: every knot has its patch's smallest angle at 1 degree or more (the quality
+// contract's floor).
 void judge(const Case& c, const KnotOptions& options, GridResult& result, bool assert_floor,
            bool verbose = false) {
     const dvec3 centre(0.25, -0.5, 1.0);
@@ -179,7 +170,7 @@ void judge(const Case& c, const KnotOptions& options, GridResult& result, bool a
     if (!ok) ++result.failures;
     EXPECT_TRUE(ok) << c.name << " kind " << knot::to_string(patch.kind) << ": " << check.summary();
     if (s.patch_min_angle < 1.0) ++result.under_angle_floor;
-    if (assert_floor && !under_floor_expected(c.name)) {
+    if (assert_floor) {
         EXPECT_GE(s.patch_min_angle, 1.0) << c.name << " kind " << knot::to_string(patch.kind);
     }
     if (verbose || std::getenv("RAMUS_KNOT_VERBOSE"))
@@ -302,6 +293,31 @@ TEST(Knot, SteeperChildrenGetMoreContours) {
         return knot::build_knot(dvec3(0.0), branches).inserted_contours;
     };
     EXPECT_GE(contours(15.0), 3 * contours(90.0));
+}
+
+// The stress grid's fork of 0.5 degrees with a thin child (radius 0.05 of the other's, three
+// vertices): at the split the thin slice sits just clear of the fat one's edge, and the bridge
+// from its nearest vertex to the fat slice's far corner ran through the thin slice. Its sweep
+// must pass the local check now (not fall back to the hull), and CGAL must find it clean.
+TEST(Knot, NearParallelThinChildKeepsItsSweep) {
+    const dvec3 centre(0.25, -0.5, 1.0);
+    int found = 0;
+    for (const Case& c : stress_grid()) {
+        if (c.name != "fork 0.500000 ratio 0.050000 az 180 res 5") continue;
+        ++found;
+        KnotPatch sweep;
+        ASSERT_TRUE(knot::build_sweep_knot(centre, c.branches, KnotOptions{}, 1.0, sweep));
+        EXPECT_FALSE(knot::patch_self_intersects(centre, c.branches, sweep));
+        const KnotPatch patch = knot::build_knot(centre, c.branches);
+        EXPECT_EQ(patch.kind, KnotKind::sweep);
+        EXPECT_FALSE(patch.fell_back);
+        const Solid s = close_knot(centre, c.branches, patch);
+        const MeshCheck check = check_mesh(s.positions, s.triangles);
+        EXPECT_TRUE(check.contract_ok(1)) << check.summary();
+        EXPECT_EQ(check.self_intersections, 0);
+        EXPECT_GE(s.patch_min_angle, 1.0);
+    }
+    EXPECT_EQ(found, 1);
 }
 
 TEST(Knot, RingsAreSharedExactly) {

@@ -162,8 +162,11 @@ void judge(const Case& c, const KnotOptions& options, GridResult& result, bool a
     const Solid s = close_knot(centre, c.branches, patch);
     const MeshCheck check = check_mesh(s.positions, s.triangles);
     ++result.cases;
-    ++result
-          .kinds[std::string(knot::to_string(patch.kind)) + (patch.fell_back ? "(fallback)" : "")];
+    const std::string kind =
+        std::string(knot::to_string(patch.kind)) + (patch.fell_back ? "(fallback)" : "");
+    ++result.kinds[kind];
+    const auto [kind_min, first_of_kind] = result.kind_min_angle.try_emplace(kind, 180.0);
+    kind_min->second = std::min(kind_min->second, s.patch_min_angle);
     result.self_intersections += std::max(0L, check.self_intersections);
     result.min_angle = std::min(result.min_angle, s.patch_min_angle);
     const bool ok = check.contract_ok(1) && check.self_intersections == 0;

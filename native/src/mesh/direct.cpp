@@ -174,6 +174,18 @@ private:
     std::vector<std::int32_t>& out_;
 };
 
+// Does any of the triangles have an angle under the contract's floor?
+bool any_below_floor(const std::vector<dvec3>& vertices, std::span<const std::int32_t> triangles) {
+    const double tan_floor = std::tan(knot::angle_floor);
+    auto at = [&](std::int32_t v) -> const dvec3& { return vertices[static_cast<std::size_t>(v)]; };
+    for (std::size_t t = 0; t < triangles.size(); t += 3)
+        if (mesh_detail::smallest_corner(at(triangles[t]), at(triangles[t + 1]),
+                                         at(triangles[t + 2]))
+                .below(tan_floor))
+            return true;
+    return false;
+}
+
 // A band between two rings whose frames are aligned (same ruling angle 0): both rings are walked
 // by angle, the one whose next vertex comes first advancing, so that n and m vertices give n + m
 // triangles. Lower ring edges are used forwards, upper ring edges backwards.
@@ -512,6 +524,7 @@ public:
         auto pv = [&](std::int64_t j) {
             return p.first_vertex + static_cast<std::int32_t>(((j % n) + n) % n);
         };
+        first_parent_index_ = parent_index[0];
         std::vector<double>& arc = scratch.arc;
         for (std::size_t r = 0; r < anchors.size(); ++r) {
             const bool last = r + 1 == anchors.size();
@@ -566,6 +579,143 @@ public:
                     ++kc;
                 }
             }
+        }
+    }
+
+    // Stitches the knot again, over the stitch() output `triangles` (the same count), where that
+    // has an angle under the floor. stitch() merges the two runs greedily between anchors whose
+    // parent vertices sit at their azimuths; in a flat knot (children in the parent ring's plane)
+    // a parent edge can point at a child vertex, and none of its choices may avoid fanning one to
+    // the other. Here every order of the parent's and the composite's steps is open, the anchors'
+    // parent vertices included, under the same topology rule (a parent step at every anchor):
+    // the order with the largest smallest angle, and among the orders that keep it (or the
+    // floor, where that is lower) the one with the shortest edges between parent and composite,
+    // so the stitch stays close to the surface the greedy one spans. The parent starts at the
+    // first anchor's vertex. A table of (composite position, parent steps) cells; a knot too
+    // large for it is left as is.
+    void restitch(const Ring& parent, const std::vector<dvec3>& vertices,
+                  std::span<std::int32_t> triangles, Scratch& scratch) const {
+        const auto size = static_cast<std::int64_t>(composite_.size());
+        const std::int64_t n = parent.count, rows = n + 1;
+        if ((size + 1) * rows > max_restitch_cells) return;
+        auto ring_index = [&](std::int64_t j) { return ((j % n) + n) % n; };
+        auto pv = [&](std::int64_t j) {
+            return parent.first_vertex + static_cast<std::int32_t>(ring_index(j));
+        };
+        auto c = [&](std::int64_t k) {
+            return vertex_of(composite_[static_cast<std::size_t>(k % size)]);
+        };
+        auto at = [&](std::int32_t v) -> const dvec3& {
+            return vertices[static_cast<std::size_t>(v)];
+        };
+        // Smallest angles of the parent step j -> j + 1 at composite position k and of the
+        // composite step k -> k + 1 at parent vertex j (j around the ring).
+        auto ring_cell = [&](std::int64_t k, std::int64_t j) {
+            return static_cast<std::size_t>(k * n + ring_index(j));
+        };
+        std::vector<double>& parent_angle = scratch.parent_angle;
+        std::vector<double>& composite_angle = scratch.composite_angle;
+        parent_angle.assign(static_cast<std::size_t>((size + 1) * n), 0.0);
+        composite_angle.assign(static_cast<std::size_t>((size + 1) * n), 0.0);
+        for (std::int64_t k = 0; k <= size; ++k)
+            for (std::int64_t j = 0; j < n; ++j) {
+                parent_angle[ring_cell(k, j)] =
+                    mesh_detail::smallest_angle(at(pv(j)), at(pv(j + 1)), at(c(k)));
+                if (k < size)
+                    composite_angle[ring_cell(k, j)] =
+                        mesh_detail::smallest_angle(at(pv(j)), at(c(k + 1)), at(c(k)));
+            }
+        std::vector<char>& anchor = scratch.anchor_column;
+        anchor.assign(static_cast<std::size_t>(size + 1), 0);
+        for (const std::size_t position : anchors_)
+            anchor[position] = 1;
+        // States 2 * cell(k, d) + s: at composite position k after d parent steps from `start`;
+        // s = 1 once a parent step was taken at k (an anchor's position needs one before the
+        // composite moves on). A state is reached by a parent step (from d - 1) or a composite
+        // step (from k - 1).
+        auto cell = [&](std::int64_t k, std::int64_t d) {
+            return static_cast<std::size_t>(k * rows + d);
+        };
+        const std::size_t cells = cell(size, n) + 1, end = 2 * cell(size, n);
+        auto composite_step_ok = [&](std::int64_t k, std::size_t s) {
+            return k < size && (s == 1 || !anchor[static_cast<std::size_t>(k)]);
+        };
+        // The largest smallest angle of any order, the parent starting at `start`.
+        std::vector<double>& best = scratch.best;
+        auto best_angle = [&](std::int64_t start) {
+            best.assign(2 * cells, -1.0);
+            best[0] = std::numeric_limits<double>::infinity();
+            for (std::int64_t k = 0; k <= size; ++k)
+                for (std::int64_t d = 0; d <= n; ++d)
+                    for (std::size_t s = 0; s < 2; ++s) {
+                        const double value = best[2 * cell(k, d) + s];
+                        if (value < 0.0) continue; // unreachable
+                        if (d < n) {
+                            double& to = best[2 * cell(k, d + 1) + 1];
+                            to = std::max(to,
+                                          std::min(value, parent_angle[ring_cell(k, start + d)]));
+                        }
+                        if (composite_step_ok(k, s)) {
+                            double& to = best[2 * cell(k + 1, d)];
+                            to = std::max(
+                                to, std::min(value, composite_angle[ring_cell(k, start + d)]));
+                        }
+                    }
+            return std::max(best[end], best[end + 1]);
+        };
+        const std::int64_t start = first_parent_index_;
+        const double start_best = best_angle(start);
+        // Second pass: the shortest parent-composite edges over triangles no worse than `keep`.
+        const double keep = std::min(start_best, knot::angle_floor);
+        std::vector<double>& length = scratch.length;
+        std::vector<std::uint8_t>& step = scratch.step; // how a state was reached
+        enum : std::uint8_t {
+            parent_from_0 = 1,
+            parent_from_1,
+            composite_from_0,
+            composite_from_1
+        };
+        const double unreached = std::numeric_limits<double>::infinity();
+        length.assign(2 * cells, unreached);
+        step.assign(2 * cells, 0);
+        length[0] = 0.0;
+        for (std::int64_t k = 0; k <= size; ++k)
+            for (std::int64_t d = 0; d <= n; ++d)
+                for (std::size_t s = 0; s < 2; ++s) {
+                    const double value = length[2 * cell(k, d) + s];
+                    if (value == unreached) continue;
+                    if (d < n && parent_angle[ring_cell(k, start + d)] >= keep) {
+                        const std::size_t to = 2 * cell(k, d + 1) + 1;
+                        const double total = value + glm::distance(at(pv(start + d + 1)), at(c(k)));
+                        if (total < length[to]) {
+                            length[to] = total;
+                            step[to] = static_cast<std::uint8_t>(parent_from_0 + s);
+                        }
+                    }
+                    if (composite_step_ok(k, s) &&
+                        composite_angle[ring_cell(k, start + d)] >= keep) {
+                        const std::size_t to = 2 * cell(k + 1, d);
+                        const double total = value + glm::distance(at(pv(start + d)), at(c(k + 1)));
+                        if (total < length[to]) {
+                            length[to] = total;
+                            step[to] = static_cast<std::uint8_t>(composite_from_0 + s);
+                        }
+                    }
+                }
+        // Back from the end, one triangle per step (size + n of them, as stitch() made).
+        std::size_t state = length[end + 1] < length[end] ? end + 1 : end;
+        std::int64_t k = size, d = n;
+        for (std::int64_t t = size + n - 1; t >= 0; --t) {
+            const std::uint8_t how = step[state];
+            std::int32_t* out = triangles.data() + 3 * t;
+            if (how == parent_from_0 || how == parent_from_1) {
+                --d;
+                out[0] = pv(start + d), out[1] = pv(start + d + 1), out[2] = c(k);
+            } else {
+                --k;
+                out[0] = pv(start + d), out[1] = c(k + 1), out[2] = c(k);
+            }
+            state = 2 * cell(k, d) + (how == parent_from_1 || how == composite_from_1 ? 1 : 0);
         }
     }
 
@@ -698,6 +848,9 @@ private:
 
     // tan 2 degrees: twice the contract's floor, for the bridge's slant as seen from the parent.
     static constexpr double min_bridge_slope = 0.035;
+    // restitch()'s table: at most this many cells (a knot of 8 children at resolution 10 needs
+    // about 2 000, a fan of 60 thin ones 20 000); a bigger knot keeps its stitch and the flips.
+    static constexpr std::int64_t max_restitch_cells = std::int64_t{1} << 18;
 
     const std::vector<Ring>& rings_;
     dvec3 parent_center_{0.0};
@@ -706,7 +859,8 @@ private:
     std::vector<std::size_t> first_vertex_; // child ring a's vertices: [first_vertex_[a], [a + 1])
     std::vector<dvec3> child_vertices_;
     std::vector<Visit> composite_;
-    std::vector<std::size_t> anchors_; // composite positions of the forced parent steps
+    std::vector<std::size_t> anchors_;    // composite positions of the forced parent steps
+    std::int64_t first_parent_index_ = 0; // the first anchor's parent vertex, set by stitch()
 
 public:
     struct Scratch {
@@ -718,6 +872,9 @@ public:
         std::vector<Anchor> anchors; // stitch()
         std::vector<std::int64_t> parent_index;
         std::vector<double> arc;
+        std::vector<double> parent_angle, composite_angle, best, length; // restitch()
+        std::vector<char> anchor_column;
+        std::vector<std::uint8_t> step;
     };
 };
 
@@ -733,14 +890,7 @@ public:
     void improve(const std::vector<Ring>& rings, const std::vector<char>& shared_ring,
                  std::int32_t parent, std::span<const std::int32_t> children,
                  const std::vector<dvec3>& vertices, std::span<std::int32_t> triangles) {
-        const double tan_floor = std::tan(knot::angle_floor);
-        bool below = false;
-        for (std::size_t t = 0; t < triangles.size() && !below; t += 3)
-            below = mesh_detail::smallest_corner(at(vertices, triangles[t]),
-                                                 at(vertices, triangles[t + 1]),
-                                                 at(vertices, triangles[t + 2]))
-                        .below(tan_floor);
-        if (!below) return;
+        if (!any_below_floor(vertices, triangles)) return;
         // Local points: the knot's rings one after another, each ring its own group.
         ranges_.clear();
         points_.clear();
@@ -1598,13 +1748,20 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
             const Knot& knot = knots[k];
             if (plan_of[k] < 0) continue;
             const std::size_t first_triangle = mesh.triangles.size() / 3;
-            planned[static_cast<std::size_t>(plan_of[k])].stitch(
-                rings[static_cast<std::size_t>(knot.parent_ring)], vertices, sink, plan_scratch);
+            KnotStitcher& stitcher = planned[static_cast<std::size_t>(plan_of[k])];
+            const Ring& parent = rings[static_cast<std::size_t>(knot.parent_ring)];
+            stitcher.stitch(parent, vertices, sink, plan_scratch);
+            const std::span<std::int32_t> stitched =
+                std::span<std::int32_t>(mesh.triangles).subspan(3 * first_triangle);
+            // Most stitches meet the floor as they are; the others are stitched again, and
+            // whatever is still under it gets the flips (which check it again).
+            if (!any_below_floor(vertices, stitched)) continue;
+            stitcher.restitch(parent, vertices, stitched, plan_scratch);
             flipper.improve(
                 rings, shared_ring, knot.parent_ring,
                 std::span<const std::int32_t>(knot_children.data() + knot.first_child,
                                               static_cast<std::size_t>(knot.child_count)),
-                vertices, std::span<std::int32_t>(mesh.triangles).subspan(3 * first_triangle));
+                vertices, stitched);
         }
     }
     // The refined knots' patches: branch b's ring vertex k is the tube ring's vertex

@@ -137,10 +137,8 @@ Skeleton fork(int k, double angle, double ratio, bool coplanar, bool with_leader
     return b.done();
 }
 
-// The 1 degree floor holds on every fork but the flat ones: children at 90 degrees lie in the
-// parent ring's plane, where a parent edge can point straight at a child vertex and neither the
-// stitch's choices nor the flips (nearly flat pairs only) avoid the sliver; they are held to 0.4
-// degrees (docs/algorithm.md, "Triangle quality").
+// The 1 degree floor holds on every fork, the flat ones (children at 90 degrees, in the parent
+// ring's plane) included (docs/algorithm.md, "Triangle quality").
 TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
     long worst = 0, total = 0, meshes = 0, under_floor = 0;
     double min_angle = 180.0, min_away_from_tips = 180.0;
@@ -157,8 +155,7 @@ TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
                             " ratio " + std::to_string(ratio) + " layout " +
                             std::to_string(layout) + " res " + std::to_string(resolution);
                         expect_contract(j, 1, what);
-                        const double floor = angle == 90.0 ? 0.4 : 1.0;
-                        EXPECT_GE(j.min_angle_away_from_tips, floor) << what;
+                        EXPECT_GE(j.min_angle_away_from_tips, 1.0) << what;
                         under_floor += j.min_angle_away_from_tips < 1.0 ? 1 : 0;
                         min_away_from_tips =
                             std::min(min_away_from_tips, j.min_angle_away_from_tips);

@@ -591,8 +591,8 @@ public:
     // the order with the largest smallest angle, and among the orders that keep it (or the
     // floor, where that is lower) the one with the shortest edges between parent and composite,
     // so the stitch stays close to the surface the greedy one spans. The parent starts at the
-    // first anchor's vertex. A table of (composite position, parent steps) cells; a knot too
-    // large for it is left as is.
+    // first anchor's vertex, or at the nearest other vertex where only that meets the floor. A
+    // table of (composite position, parent steps) cells; a knot too large for it is left as is.
     void restitch(const Ring& parent, const std::vector<dvec3>& vertices,
                   std::span<std::int32_t> triangles, Scratch& scratch) const {
         const auto size = static_cast<std::int64_t>(composite_.size());
@@ -663,8 +663,21 @@ public:
                     }
             return std::max(best[end], best[end + 1]);
         };
-        const std::int64_t start = first_parent_index_;
-        const double start_best = best_angle(start);
+        std::int64_t start = first_parent_index_;
+        double start_best = best_angle(start);
+        // Where no order from the first anchor's vertex meets the floor, other starts, nearest
+        // first, until one does (or the best, within a bounded amount of work). In a T-shaped
+        // knot (two children opposite in the parent ring's plane) the parent edges on both
+        // sides point along the children, each at the child its fan naturally reaches; the floor
+        // then needs the stitch turned against the rings, which self-intersects more.
+        const auto passes = static_cast<std::int64_t>(max_restitch_work / cells);
+        for (std::int64_t tried = 1; tried < std::min(n, passes) && start_best < knot::angle_floor;
+             ++tried) {
+            const std::int64_t other =
+                first_parent_index_ + (tried % 2 == 1 ? (tried + 1) / 2 : -(tried / 2));
+            const double value = best_angle(ring_index(other));
+            if (value > start_best) start = ring_index(other), start_best = value;
+        }
         // Second pass: the shortest parent-composite edges over triangles no worse than `keep`.
         const double keep = std::min(start_best, knot::angle_floor);
         std::vector<double>& length = scratch.length;
@@ -851,6 +864,7 @@ private:
     // restitch()'s table: at most this many cells (a knot of 8 children at resolution 10 needs
     // about 2 000, a fan of 60 thin ones 20 000); a bigger knot keeps its stitch and the flips.
     static constexpr std::int64_t max_restitch_cells = std::int64_t{1} << 18;
+    static constexpr std::size_t max_restitch_work = std::size_t{1} << 22; // cells, all starts
 
     const std::vector<Ring>& rings_;
     dvec3 parent_center_{0.0};

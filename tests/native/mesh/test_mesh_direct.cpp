@@ -174,6 +174,31 @@ TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
                 under_floor);
 }
 
+// Children in or near the parent ring's plane (88-92 degrees), T-shaped pairs included, at more
+// resolutions than the grid: a parent edge can point along the children at a child vertex in
+// line with it, and the stitch must choose another (docs/algorithm.md, "Triangle quality").
+TEST(MeshDirect, FlatForksMeetTheFloorAtEveryResolution) {
+    long pairs = 0;
+    int forks = 0;
+    for (int k : {2, 3, 5, 8})
+        for (double angle : {88.0, 90.0, 92.0})
+            for (double ratio : {0.05, 0.2, 0.3, 0.5, 1.0})
+                for (int layout = 0; layout < 3; ++layout)
+                    for (int resolution : {4, 6, 12, 16}) {
+                        const Judged j =
+                            judge(fork(k, angle, ratio, layout == 1, layout == 2), resolution);
+                        const std::string what =
+                            "flat fork k=" + std::to_string(k) + " angle " + std::to_string(angle) +
+                            " ratio " + std::to_string(ratio) + " layout " +
+                            std::to_string(layout) + " res " + std::to_string(resolution);
+                        expect_contract(j, 1, what);
+                        EXPECT_GE(j.min_angle_away_from_tips, 1.0) << what;
+                        pairs += j.check.self_intersections;
+                        ++forks;
+                    }
+    std::printf("[ knots ] %d flat forks: %ld self-intersecting pairs in all\n", forks, pairs);
+}
+
 // Thin twigs far longer than their ring edges (a fork of radius-0.01 children 3 long): without
 // the start ring near the knot, the stitch would join the parent ring to rings 3 away (0.27
 // degrees); the twigs' tubes get extra rings on their cylinder, and the floor holds.

@@ -45,13 +45,10 @@ TEST_P(GrammarTrees, MeetTheContractAtEveryResolution) {
         const MeshCheck check = check_mesh(tree.mesh.positions, tree.mesh.triangles);
         EXPECT_TRUE(check.contract_ok(roots))
             << c.file << " steps " << c.steps << " res " << resolution << ": " << check.summary();
-        // The floor away from tips, except on Honda's tree with ABOP's pixel widths unscaled
-        // (radius 5 on unit segments: tubes swallow whole knots; one knot stays at 0.48-0.74
-        // degrees, see docs/algorithm.md, "Triangle quality").
-        if (c.width_scale < 1.0) {
-            EXPECT_GE(min_angle_away_from_tips(tree.skeleton, tree.mesh), 1.0)
-                << c.file << " steps " << c.steps << " res " << resolution;
-        }
+        // The floor away from tips, also on Honda's tree with ABOP's pixel widths unscaled (radius
+        // 5 on unit segments: tubes swallow whole knots).
+        EXPECT_GE(min_angle_away_from_tips(tree.skeleton, tree.mesh), 1.0)
+            << c.file << " steps " << c.steps << " res " << resolution;
         std::printf("[ tree ] %s steps %u res %d: %llu triangles, %llu knots, %ld "
                     "self-intersecting pairs, %llu skeleton collisions, min angle %.2f deg, "
                     "%.1f%% under 10 deg\n",

@@ -137,10 +137,8 @@ Skeleton fork(int k, double angle, double ratio, bool coplanar, bool with_leader
     return b.done();
 }
 
-// The 1 degree floor holds on every fork but the flat ones: children at 90 degrees lie in the
-// parent ring's plane, where a parent edge can point straight at a child vertex and neither the
-// stitch's choices nor the flips (nearly flat pairs only) avoid the sliver; they are held to 0.4
-// degrees (docs/algorithm.md, "Triangle quality").
+// The 1 degree floor holds on every fork, the flat ones (children at 90 degrees, in the parent
+// ring's plane) included (docs/algorithm.md, "Triangle quality").
 TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
     long worst = 0, total = 0, meshes = 0, under_floor = 0;
     double min_angle = 180.0, min_away_from_tips = 180.0;
@@ -157,8 +155,7 @@ TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
                             " ratio " + std::to_string(ratio) + " layout " +
                             std::to_string(layout) + " res " + std::to_string(resolution);
                         expect_contract(j, 1, what);
-                        const double floor = angle == 90.0 ? 0.4 : 1.0;
-                        EXPECT_GE(j.min_angle_away_from_tips, floor) << what;
+                        EXPECT_GE(j.min_angle_away_from_tips, 1.0) << what;
                         under_floor += j.min_angle_away_from_tips < 1.0 ? 1 : 0;
                         min_away_from_tips =
                             std::min(min_away_from_tips, j.min_angle_away_from_tips);
@@ -175,6 +172,31 @@ TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
                 "under 1 deg\n",
                 meshes, total, worst, worst_case.c_str(), min_angle, min_away_from_tips,
                 under_floor);
+}
+
+// Children in or near the parent ring's plane (88-92 degrees), T-shaped pairs included, at more
+// resolutions than the grid: a parent edge can point along the children at a child vertex in
+// line with it, and the stitch must choose another (docs/algorithm.md, "Triangle quality").
+TEST(MeshDirect, FlatForksMeetTheFloorAtEveryResolution) {
+    long pairs = 0;
+    int forks = 0;
+    for (int k : {2, 3, 5, 8})
+        for (double angle : {88.0, 90.0, 92.0})
+            for (double ratio : {0.05, 0.2, 0.3, 0.5, 1.0})
+                for (int layout = 0; layout < 3; ++layout)
+                    for (int resolution : {4, 6, 12, 16}) {
+                        const Judged j =
+                            judge(fork(k, angle, ratio, layout == 1, layout == 2), resolution);
+                        const std::string what =
+                            "flat fork k=" + std::to_string(k) + " angle " + std::to_string(angle) +
+                            " ratio " + std::to_string(ratio) + " layout " +
+                            std::to_string(layout) + " res " + std::to_string(resolution);
+                        expect_contract(j, 1, what);
+                        EXPECT_GE(j.min_angle_away_from_tips, 1.0) << what;
+                        pairs += j.check.self_intersections;
+                        ++forks;
+                    }
+    std::printf("[ knots ] %d flat forks: %ld self-intersecting pairs in all\n", forks, pairs);
 }
 
 // Thin twigs far longer than their ring edges (a fork of radius-0.01 children 3 long): without

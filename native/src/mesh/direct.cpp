@@ -7,6 +7,7 @@
 
 #include "mesh/knot.hpp"
 #include "mesh/triangle_geometry.hpp"
+#include "mesh/two_halves.hpp"
 
 #include <glm/geometric.hpp>
 
@@ -1687,20 +1688,26 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
             throw LimitError("max_vertices", static_cast<std::uint64_t>(next + interior),
                              "lower --resolution");
         vertices.resize(static_cast<std::size_t>(next));
-        for (const Ring& ring : rings) {
-            for (std::int32_t j = 0; j < ring.count; ++j) {
-                dvec3& v = vertices[static_cast<std::size_t>(ring.first_vertex + j)];
-                if (ring.patch < 0) {
-                    v = ring_vertex(ring, j);
-                    continue;
+        // Every ring fills its own slice of `vertices` (a sine and a cosine per vertex).
+        auto place_rings = [&](std::size_t first, std::size_t last) {
+            for (std::size_t r = first; r < last; ++r) {
+                const Ring& ring = rings[r];
+                for (std::int32_t j = 0; j < ring.count; ++j) {
+                    dvec3& v = vertices[static_cast<std::size_t>(ring.first_vertex + j)];
+                    if (ring.patch < 0) {
+                        v = ring_vertex(ring, j);
+                        continue;
+                    }
+                    const BuiltPatch& built = patches[static_cast<std::size_t>(ring.patch)];
+                    const auto b = static_cast<std::size_t>(ring.patch_branch);
+                    v = knot::ring_vertex(built.centre, built.branches[b],
+                                          built.patch.ring_offset[b], built.patch.radius_scale,
+                                          patch_index(ring.patch_branch, j, ring.count));
                 }
-                const BuiltPatch& built = patches[static_cast<std::size_t>(ring.patch)];
-                const auto b = static_cast<std::size_t>(ring.patch_branch);
-                v = knot::ring_vertex(built.centre, built.branches[b], built.patch.ring_offset[b],
-                                      built.patch.radius_scale,
-                                      patch_index(ring.patch_branch, j, ring.count));
             }
-        }
+            return 0;
+        };
+        mesh_detail::in_two_halves(rings.size(), options.threads, 8192, place_rings);
         for (BuiltPatch& built : patches) {
             built.first_interior = static_cast<std::int32_t>(vertices.size());
             vertices.insert(vertices.end(), built.patch.interior.begin(),
@@ -1868,39 +1875,46 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
             const double r = radius[start] + u * (radius[end] - radius[start]);
             return glm::distance(p, a + u * ab) - r;
         };
-        double outside = 0.0, inside = 0.0;
-        for (std::size_t v = 0; v < surface_vertices; ++v) {
-            const auto n = static_cast<std::size_t>(mesh.node[v]);
-            double best = std::numeric_limits<double>::infinity();
-            double scale = radius[n]; // the thickest branch considered: the local size
-            auto consider = [&](std::size_t end) {
-                best = std::min(best, signed_distance(vertices[v], end));
-                scale = std::max(scale, radius[end]);
-            };
-            // At most the first few dozen children of a node: a fan of thousands of branches
-            // would make this pass quadratic for a figure that only samples the surface.
-            auto consider_children = [&](std::size_t of) {
-                const std::int32_t last =
-                    std::min(child_total[of + 1], child_total[of] + fidelity_children);
-                for (std::int32_t c = child_total[of]; c < last; ++c)
-                    consider(static_cast<std::size_t>(children[static_cast<std::size_t>(c)]));
-            };
-            consider_children(n);
-            if (options.refine) {
-                for (const NodeId tip : wrapped_tips_of[n]) // the knot's hull spans them
-                    consider(static_cast<std::size_t>(tip));
-                if (is_wrapped_tip[n]) consider(n);
+        // The largest distances outside and inside over vertices [first, last).
+        auto extremes = [&](std::size_t first, std::size_t last) {
+            std::pair<double, double> out{0.0, 0.0};
+            for (std::size_t v = first; v < last; ++v) {
+                const auto n = static_cast<std::size_t>(mesh.node[v]);
+                double best = std::numeric_limits<double>::infinity();
+                double scale = radius[n]; // the thickest branch considered: the local size
+                auto consider = [&](std::size_t end) {
+                    best = std::min(best, signed_distance(vertices[v], end));
+                    scale = std::max(scale, radius[end]);
+                };
+                // At most the first few dozen children of a node: a fan of thousands of branches
+                // would make this pass quadratic for a figure that only samples the surface.
+                auto consider_children = [&](std::size_t of) {
+                    const std::int32_t end =
+                        std::min(child_total[of + 1], child_total[of] + fidelity_children);
+                    for (std::int32_t c = child_total[of]; c < end; ++c)
+                        consider(static_cast<std::size_t>(children[static_cast<std::size_t>(c)]));
+                };
+                consider_children(n);
+                if (options.refine) {
+                    for (const NodeId tip : wrapped_tips_of[n]) // the knot's hull spans them
+                        consider(static_cast<std::size_t>(tip));
+                    if (is_wrapped_tip[n]) consider(n);
+                }
+                if (kept_parent[n] != no_node) {
+                    const auto up = static_cast<std::size_t>(kept_parent[n]);
+                    consider(n);
+                    consider_children(up); // its siblings
+                    if (kept_parent[up] != no_node) consider(up);
+                }
+                if (!std::isfinite(best)) continue;
+                out.first = std::max(out.first, best / scale);
+                out.second = std::max(out.second, -best / scale);
             }
-            if (kept_parent[n] != no_node) {
-                const auto up = static_cast<std::size_t>(kept_parent[n]);
-                consider(n);
-                consider_children(up); // its siblings
-                if (kept_parent[up] != no_node) consider(up);
-            }
-            if (!std::isfinite(best)) continue;
-            outside = std::max(outside, best / scale);
-            inside = std::max(inside, -best / scale);
-        }
+            return out;
+        };
+        const auto [a, b] =
+            mesh_detail::in_two_halves(surface_vertices, options.threads, 50000, extremes);
+        const double outside = std::max(a.first, b.first), inside = std::max(a.second, b.second);
         stats.fidelity_outside = outside;
         stats.fidelity_inside = inside;
     }

@@ -3,15 +3,13 @@
 #include "ramus/mesh.hpp"
 
 #include "mesh/triangle_geometry.hpp"
+#include "mesh/two_halves.hpp"
 
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <cmath>
-#include <future>
 #include <limits>
-#include <system_error>
-#include <thread>
 
 namespace ramus {
 
@@ -67,23 +65,9 @@ MeshQuality mesh_quality(const Mesh& mesh, int threads) {
         quality.min_angle_deg = 0.0;
         return quality;
     }
-    // Two halves at most (the pass is memory-bound beyond that), the second on its own thread for
-    // large meshes; the halves combine in order, so the figures are the sequential pass's.
-    const unsigned available = threads > 0 ? static_cast<unsigned>(threads)
-                                           : std::max(1u, std::thread::hardware_concurrency());
-    const std::size_t half = available > 1 && count >= 100000 ? count / 2 : count;
-    std::future<QualityPart> second;
-    if (half < count) {
-        try {
-            second = std::async(std::launch::async, quality_of, std::cref(mesh), half, count);
-        } catch (const std::system_error&) {
-            // No thread to be had: this one does both halves.
-        }
-    }
-    const QualityPart a = quality_of(mesh, 0, half);
-    const QualityPart b = half == count    ? QualityPart{}
-                          : second.valid() ? second.get()
-                                           : quality_of(mesh, half, count);
+    const auto [a, b] = mesh_detail::in_two_halves(
+        count, threads, 100000,
+        [&mesh](std::size_t first, std::size_t last) { return quality_of(mesh, first, last); });
     // The sequential pass takes a later minimum only when it is strictly smaller.
     const QualityPart& smallest = b.tan_min < a.tan_min ? b : a;
     quality.min_angle_deg = smallest.min_angle_deg;

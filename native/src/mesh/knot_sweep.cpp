@@ -647,15 +647,6 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         patch.ring_offset[static_cast<std::size_t>(i + 1)] = t;
     }
 
-    // Room for what the levels will hold (at most every sample and a crossing per edge pair of a
-    // level, two triangles per vertex of a band), so the patch grows without reallocating.
-    {
-        const auto per_level = static_cast<std::size_t>(children[0].n + children[1].n + 4);
-        const auto levels = static_cast<std::size_t>(steps) + 2;
-        patch.interior.reserve(levels * per_level);
-        patch.triangles.reserve(
-            2 * (levels * per_level + static_cast<std::size_t>(branches[0].vertices)));
-    }
     SweepBuilder sweep(branches, s, children, patch);
     constexpr double drop_fraction = 0.25;
     constexpr int max_band_halvings = 3;

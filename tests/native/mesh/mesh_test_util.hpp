@@ -61,6 +61,24 @@ inline glm::dvec3 direction(double polar, double azimuth) {
     return {std::sin(p) * std::cos(a), std::sin(p) * std::sin(a), std::cos(p)};
 }
 
+// A knot whose two children are thin twigs far longer than their ring edges (radius 0.01, 3 long,
+// 30 degrees either side of a radius-0.1 parent): long bands, and far rings for the direct stitch.
+struct ThinTwigs {
+    Skeleton skeleton;
+    NodeId knot = no_node;
+    NodeId twigs[2] = {no_node, no_node};
+};
+inline ThinTwigs long_thin_twigs() {
+    SkeletonBuilder b;
+    ThinTwigs t;
+    const NodeId root = b.root({0, 0, 0}, 0.1);
+    t.knot = b.to(root, {0, 0, 1}, 0.1);
+    t.twigs[0] = b.step(t.knot, direction(30.0, 0.0), 3.0, 0.01);
+    t.twigs[1] = b.step(t.knot, direction(30.0, 180.0), 3.0, 0.01);
+    t.skeleton = b.done();
+    return t;
+}
+
 // The smallest angle (degrees) of the mesh's triangles outside the tip caps, computed here from
 // the output alone. A tip's cap is the fan around its apex: of the vertices that carry a
 // childless node, the one farthest along the node's last segment (for a wrapped tip, the apex

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <initializer_list>
 #include <limits>
 #include <string>
 
@@ -137,17 +138,17 @@ Skeleton fork(int k, double angle, double ratio, bool coplanar, bool with_leader
     return b.done();
 }
 
-// The 1 degree floor holds on every fork, the flat ones (children at 90 degrees, in the parent
-// ring's plane) included (docs/algorithm.md, "Triangle quality").
-TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
-    long worst = 0, total = 0, meshes = 0, under_floor = 0;
-    double min_angle = 180.0, min_away_from_tips = 180.0;
-    std::string worst_case;
-    for (int k : {2, 3, 4, 5, 8})
-        for (double angle : {5.0, 20.0, 45.0, 90.0, 135.0, 175.0})
-            for (double ratio : {0.05, 0.3, 1.0, 1.2})
+// Every fork of k children at the polar angle, radius ratio, three layouts and resolution given:
+// meshed, held to the contract and the 1 degree floor away from tips, then handed to `tally`.
+template <typename Tally>
+void for_each_fork(std::initializer_list<int> ks, std::initializer_list<double> angles,
+                   std::initializer_list<double> ratios, std::initializer_list<int> resolutions,
+                   Tally tally) {
+    for (int k : ks)
+        for (double angle : angles)
+            for (double ratio : ratios)
                 for (int layout = 0; layout < 3; ++layout)
-                    for (int resolution : {5, 10}) {
+                    for (int resolution : resolutions) {
                         const Judged j =
                             judge(fork(k, angle, ratio, layout == 1, layout == 2), resolution);
                         const std::string what =
@@ -156,17 +157,28 @@ TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
                             std::to_string(layout) + " res " + std::to_string(resolution);
                         expect_contract(j, 1, what);
                         EXPECT_GE(j.min_angle_away_from_tips, 1.0) << what;
-                        under_floor += j.min_angle_away_from_tips < 1.0 ? 1 : 0;
-                        min_away_from_tips =
-                            std::min(min_away_from_tips, j.min_angle_away_from_tips);
-                        ++meshes;
-                        total += j.check.self_intersections;
-                        min_angle = std::min(min_angle, j.check.min_angle_deg);
-                        if (j.check.self_intersections > worst) {
-                            worst = j.check.self_intersections;
-                            worst_case = what;
-                        }
+                        tally(j, what);
                     }
+}
+
+// The 1 degree floor holds on every fork, the flat ones (children at 90 degrees, in the parent
+// ring's plane) included (docs/algorithm.md, "Triangle quality").
+TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
+    long worst = 0, total = 0, meshes = 0, under_floor = 0;
+    double min_angle = 180.0, min_away_from_tips = 180.0;
+    std::string worst_case;
+    for_each_fork({2, 3, 4, 5, 8}, {5.0, 20.0, 45.0, 90.0, 135.0, 175.0}, {0.05, 0.3, 1.0, 1.2},
+                  {5, 10}, [&](const Judged& j, const std::string& what) {
+                      under_floor += j.min_angle_away_from_tips < 1.0 ? 1 : 0;
+                      min_away_from_tips = std::min(min_away_from_tips, j.min_angle_away_from_tips);
+                      ++meshes;
+                      total += j.check.self_intersections;
+                      min_angle = std::min(min_angle, j.check.min_angle_deg);
+                      if (j.check.self_intersections > worst) {
+                          worst = j.check.self_intersections;
+                          worst_case = what;
+                      }
+                  });
     std::printf("[ knots ] %ld forks: %ld self-intersecting pairs in all (expected in the direct "
                 "method), worst %ld (%s), min angle %.3f deg, away from tips %.3f deg, %ld forks "
                 "under 1 deg\n",
@@ -180,22 +192,11 @@ TEST(MeshDirect, ForksOf2To8ChildrenAtAllAnglesAndRadiusRatios) {
 TEST(MeshDirect, FlatForksMeetTheFloorAtEveryResolution) {
     long pairs = 0;
     int forks = 0;
-    for (int k : {2, 3, 5, 8})
-        for (double angle : {88.0, 90.0, 92.0})
-            for (double ratio : {0.05, 0.2, 0.3, 0.5, 1.0})
-                for (int layout = 0; layout < 3; ++layout)
-                    for (int resolution : {4, 6, 12, 16}) {
-                        const Judged j =
-                            judge(fork(k, angle, ratio, layout == 1, layout == 2), resolution);
-                        const std::string what =
-                            "flat fork k=" + std::to_string(k) + " angle " + std::to_string(angle) +
-                            " ratio " + std::to_string(ratio) + " layout " +
-                            std::to_string(layout) + " res " + std::to_string(resolution);
-                        expect_contract(j, 1, what);
-                        EXPECT_GE(j.min_angle_away_from_tips, 1.0) << what;
-                        pairs += j.check.self_intersections;
-                        ++forks;
-                    }
+    for_each_fork({2, 3, 5, 8}, {88.0, 90.0, 92.0}, {0.05, 0.2, 0.3, 0.5, 1.0}, {4, 6, 12, 16},
+                  [&](const Judged& j, const std::string&) {
+                      pairs += j.check.self_intersections;
+                      ++forks;
+                  });
     std::printf("[ knots ] %d flat forks: %ld self-intersecting pairs in all\n", forks, pairs);
 }
 
@@ -203,12 +204,10 @@ TEST(MeshDirect, FlatForksMeetTheFloorAtEveryResolution) {
 // the start ring near the knot, the stitch would join the parent ring to rings 3 away (0.27
 // degrees); the twigs' tubes get extra rings on their cylinder, and the floor holds.
 TEST(MeshDirect, LongThinChildrenStartNearTheirKnotAndGetExtraRings) {
-    SkeletonBuilder b;
-    const NodeId root = b.root({0, 0, 0}, 0.1);
-    const NodeId knot = b.to(root, {0, 0, 1}, 0.1);
-    const NodeId twigs[2] = {b.step(knot, direction(30.0, 0.0), 3.0, 0.01),
-                             b.step(knot, direction(30.0, 180.0), 3.0, 0.01)};
-    const Skeleton s = b.done();
+    const ThinTwigs fork = long_thin_twigs();
+    const Skeleton& s = fork.skeleton;
+    const NodeId knot = fork.knot;
+    const NodeId(&twigs)[2] = fork.twigs;
     const Judged j = judge(s, 8);
     expect_contract(j, 1, "long thin twigs");
     EXPECT_GE(j.min_angle_away_from_tips, 1.0);

@@ -318,12 +318,10 @@ std::vector<TreeCase> stress_trees() {
 // band from the knot's ring to the tip gets extra rings, which stay on the twig's cylinder, and
 // no triangle away from the tips is under 1 degree.
 TEST(MeshRefine, LongThinBandsGetExtraRingsOnTheirTube) {
-    SkeletonBuilder b;
-    const NodeId root = b.root({0, 0, 0}, 0.1);
-    const NodeId knot = b.to(root, {0, 0, 1}, 0.1);
-    const NodeId twigs[2] = {b.step(knot, direction(30.0, 0.0), 3.0, 0.01),
-                             b.step(knot, direction(30.0, 180.0), 3.0, 0.01)};
-    const Skeleton s = b.done();
+    const ThinTwigs fork = long_thin_twigs();
+    const Skeleton& s = fork.skeleton;
+    const NodeId knot = fork.knot;
+    const NodeId(&twigs)[2] = fork.twigs;
     MeshOptions options;
     options.refine = true;
     options.resolution = 8;

@@ -1170,6 +1170,11 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         };
         for (std::size_t b = 0; b < node_count; ++b) {
             if (representative[b] != static_cast<NodeId>(b)) continue;
+            // A knot whose clearance does not settle (a fan of nearly parallel children) would
+            // spend the iteration's whole budget again in every round of these moves: after the
+            // first such round it gets a twentieth (a fuzzed bush took 240 ms here for 8 k
+            // triangles).
+            std::size_t clearance_budget = knot::clearance_updates;
             for (int round = 0; round < 256; ++round) {
                 std::vector<NodeId>& kids = kids_of[b];
                 if (kids.size() < 2) break;
@@ -1229,7 +1234,9 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                     child.radius = radius[static_cast<std::size_t>(c)];
                     branches.push_back(child);
                 }
-                const std::vector<double> need = knot::clearance_offsets(branches);
+                const std::vector<double> need =
+                    knot::clearance_offsets(branches, clearance_budget);
+                if (!std::isfinite(need[0])) clearance_budget = knot::clearance_updates / 20;
                 for (std::size_t k = 0; k < kids.size() && !changed; ++k) {
                     const auto c = static_cast<std::size_t>(kids[k]);
                     if (kids_of[c].size() != 1) continue; // a tip or a knot: nothing to skip to

@@ -169,10 +169,15 @@ bool refine_patch_angles(const dvec3& centre, std::span<const KnotBranch> branch
 // Clearance offsets of the hull construction (JUNCTIONS.md §4) for radius scale 1. With free
 // points, every ring also lies beyond all of them (their distance along its axis from `centre`
 // plus a margin), and the radii are multiplied by `radius_scale` (without free points the
-// offsets simply scale with it).
-std::vector<double> clearance_offsets(std::span<const KnotBranch> branches);
+// offsets simply scale with it). The iteration gets about `max_updates` pair updates; offsets
+// that have not settled by then (nearly parallel fans) come back infinite, as for parallel
+// branches or fans of more than 256.
+inline constexpr std::size_t clearance_updates = 2'000'000;
+std::vector<double> clearance_offsets(std::span<const KnotBranch> branches,
+                                      std::size_t max_updates = clearance_updates);
 std::vector<double> clearance_offsets(std::span<const KnotBranch> branches, double radius_scale,
-                                      const dvec3& centre, std::span<const dvec3> free_points);
+                                      const dvec3& centre, std::span<const dvec3> free_points,
+                                      std::size_t max_updates = clearance_updates);
 
 // Exact orientation of (b - a, c - a, d - a) on coordinates snapped to a grid of `step`
 // relative to `origin`: > 0 when d lies on the side (b - a) x (c - a) points to.

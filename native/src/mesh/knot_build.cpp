@@ -111,6 +111,9 @@ KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
     }
     const bool fell_back = patch.fell_back;
     double scale = hull_fit_scale(branches);
+    // No clearance (parallel children, or a fan whose clearance does not settle): no scale
+    // makes a hull, and each attempt would run the clearance iteration to its budget again.
+    if (!(scale > 0.0)) throw std::runtime_error("build_knot: no valid knot construction");
     for (int attempt = 0; attempt < 8; ++attempt, scale *= 0.8) {
         if (build_hull_knot(centre, branches, options, scale, patch)) {
             patch.fell_back = fell_back;

@@ -151,12 +151,14 @@ std::vector<std::array<std::int32_t, 3>> convex_hull(std::span<const dvec3> poin
     return result;
 }
 
-std::vector<double> clearance_offsets(std::span<const KnotBranch> branches) {
-    return clearance_offsets(branches, 1.0, dvec3(0.0), {});
+std::vector<double> clearance_offsets(std::span<const KnotBranch> branches,
+                                      std::size_t max_updates) {
+    return clearance_offsets(branches, 1.0, dvec3(0.0), {}, max_updates);
 }
 
 std::vector<double> clearance_offsets(std::span<const KnotBranch> branches, double radius_scale,
-                                      const dvec3& centre, std::span<const dvec3> free_points) {
+                                      const dvec3& centre, std::span<const dvec3> free_points,
+                                      std::size_t max_updates) {
     // Relative safety margins: the inequalities of §4 are strict, and the output is float32.
     constexpr double margin = 0.02;
     const std::size_t m = branches.size();
@@ -191,9 +193,9 @@ std::vector<double> clearance_offsets(std::span<const KnotBranch> branches, doub
     // extrapolated from the ratio of the last two sweeps' growth; an overshoot only gives a larger
     // solution (the sweeps never decrease t), which is still valid, just more conservative.
     //
-    // The pair terms are computed once, and the sweeps get a work budget of about two million
-    // pair updates: a knot of dozens of nearly parallel children (a fuzzed grammar had 33)
-    // otherwise spent seconds here before giving up.
+    // The pair terms are computed once, and the sweeps get a work budget (`max_updates`, two
+    // million pair updates by default): a knot of dozens of nearly parallel children (a fuzzed
+    // grammar had 33) otherwise spent seconds here before giving up.
     std::vector<double> ahead(m * m), lateral(m * m);
     for (std::size_t a = 0; a < m; ++a)
         for (std::size_t b = 0; b < m; ++b) {
@@ -202,7 +204,7 @@ std::vector<double> clearance_offsets(std::span<const KnotBranch> branches, doub
             lateral[a * m + b] = radius[b] * std::sqrt(std::max(0.0, 1.0 - c * c));
         }
     const int max_sweeps = static_cast<int>(
-        std::clamp<std::size_t>(2'000'000 / std::max<std::size_t>(m * m, 1), 64, 200'000));
+        std::clamp<std::size_t>(max_updates / std::max<std::size_t>(m * m, 1), 64, 200'000));
     std::vector<double> before(m);
     double previous_growth = 0.0;
     for (int sweep = 0; sweep < max_sweeps; ++sweep) {

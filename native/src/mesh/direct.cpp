@@ -1039,8 +1039,17 @@ LimitError too_many_triangles(const std::string& what, std::uint64_t count,
                       "max_triangles");
 }
 
-Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
-    MeshStats stats;
+// Step 1's result: the tolerances, all relative to the input's scale.
+struct InputScale {
+    double max_radius = 0.0; // the thickest positive radius of the whole tree
+    double merge_length = 0.0;
+    double radius_floor = 0.0;
+    double radius_fallback = 0.0;
+};
+
+// 1. Validation and the scale of the input (all tolerances are relative to it, because the
+//    output is float32: anything below ~1e-6 of the coordinates' size would collapse).
+InputScale validate_and_scale(const Skeleton& skeleton, const MeshOptions& options) {
     const std::size_t node_count = skeleton.size();
     if (options.resolution < 3 || options.resolution > 4096)
         throw Error("mesh resolution must be between 3 and 4096 (got " +
@@ -1052,8 +1061,6 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     if (node_count > static_cast<std::size_t>(INT32_MAX / 8))
         throw LimitError("nodes", node_count, "split the tree");
 
-    // 1. Validation and the scale of the input (all tolerances are relative to it, because the
-    //    output is float32: anything below ~1e-6 of the coordinates' size would collapse).
     double max_coordinate = 0.0, max_radius = 0.0;
     for (std::size_t i = 0; i < node_count; ++i) {
         const dvec3& p = skeleton.position[i];
@@ -1069,35 +1076,75 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         if (r > 0.0) max_radius = std::max(max_radius, r);
     }
     const double length_scale = std::max(max_coordinate + max_radius, 1e-30);
-    const double merge_length = 1e-5 * length_scale; // shorter segments are merged
-    const double radius_floor = 1e-5 * length_scale; // no ring is thinner than this
-    const double radius_fallback = std::max(radius_floor, 1e-3 * max_radius);
+    InputScale scale;
+    scale.max_radius = max_radius;
+    scale.merge_length = 1e-5 * length_scale; // shorter segments are merged
+    scale.radius_floor = 1e-5 * length_scale; // no ring is thinner than this
+    scale.radius_fallback = std::max(scale.radius_floor, 1e-3 * max_radius);
+    return scale;
+}
 
-    // A first, cheap refusal before any work: every drawn segment longer than the merge length
-    // makes at least a band of 2 n triangles, n its ring size counted against the thickest ring
-    // of the whole tree (never more than against its own piece's), knots and caps on top.
-    {
-        std::uint64_t band_triangles = 0;
-        for (std::size_t i = 0; i < node_count; ++i) {
-            const NodeId parent = skeleton.parent[i];
-            if (parent == no_node ||
-                !(glm::distance(skeleton.position[i],
-                                skeleton.position[static_cast<std::size_t>(parent)]) >
-                  merge_length))
-                continue;
-            const double r = skeleton.radius[i] > 0.0 ? skeleton.radius[i] : 0.0;
-            band_triangles +=
-                2 * static_cast<std::uint64_t>(ring_count_for(r, max_radius, options.resolution));
-        }
-        if (band_triangles > options.max_triangles)
-            throw too_many_triangles("the tree's segments alone make", band_triangles, options);
+// A first, cheap refusal before any work: every drawn segment longer than the merge length
+// makes at least a band of 2 n triangles, n its ring size counted against the thickest ring
+// of the whole tree (never more than against its own piece's), knots and caps on top.
+void check_segment_triangles(const Skeleton& skeleton, const InputScale& scale,
+                             const MeshOptions& options) {
+    const std::size_t node_count = skeleton.size();
+    const double merge_length = scale.merge_length, max_radius = scale.max_radius;
+    std::uint64_t band_triangles = 0;
+    for (std::size_t i = 0; i < node_count; ++i) {
+        const NodeId parent = skeleton.parent[i];
+        if (parent == no_node ||
+            !(glm::distance(skeleton.position[i],
+                            skeleton.position[static_cast<std::size_t>(parent)]) > merge_length))
+            continue;
+        const double r = skeleton.radius[i] > 0.0 ? skeleton.radius[i] : 0.0;
+        band_triangles +=
+            2 * static_cast<std::uint64_t>(ring_count_for(r, max_radius, options.resolution));
     }
+    if (band_triangles > options.max_triangles)
+        throw too_many_triangles("the tree's segments alone make", band_triangles, options);
+}
 
-    // 2. The cleaned tree: zero-length segments merged into their parent (their children move up
-    //    to it), radii cleaned, children in generation (= id) order.
-    std::vector<NodeId> representative(node_count), kept_parent(node_count, no_node);
-    std::vector<double> radius(node_count), distance(node_count, 0.0);
-    std::vector<std::int32_t> child_total(node_count + 1, 0);
+// The cleaned tree (steps 2 and 2a), its children lists, walk order and pieces: what the rings
+// are built from.
+struct CleanedTree {
+    std::vector<NodeId> representative, kept_parent;
+    std::vector<double> radius, distance;
+    // The kept children of node i are children[child_total[i]] up to children[child_total[i + 1]],
+    // in node order.
+    std::vector<std::int32_t> child_total;
+    std::vector<NodeId> children;
+    // Refinement: tip children wrapped into their knot's hull (step 2a), by knot, and the mark.
+    std::vector<std::vector<NodeId>> wrapped_tips_of;
+    std::vector<char> is_wrapped_tip;
+    std::vector<std::size_t> order; // parents before children (order_parents_first)
+    // Piece of every node and the piece's largest radius (the resolution rule's reference).
+    std::vector<NodeId> piece;
+    std::vector<double> piece_max_radius;
+
+    std::int32_t child_count(std::size_t i) const { return child_total[i + 1] - child_total[i]; }
+    NodeId first_child(std::size_t i) const {
+        return children[static_cast<std::size_t>(child_total[i])];
+    }
+};
+
+// 2. The cleaned tree: zero-length segments merged into their parent (their children move up
+//    to it), radii cleaned, children in generation (= id) order.
+CleanedTree merge_short_segments(const Skeleton& skeleton, const InputScale& scale,
+                                 MeshStats& stats) {
+    const std::size_t node_count = skeleton.size();
+    const double merge_length = scale.merge_length, radius_floor = scale.radius_floor,
+                 radius_fallback = scale.radius_fallback;
+    CleanedTree tree;
+    std::vector<NodeId>& representative = tree.representative;
+    std::vector<NodeId>& kept_parent = tree.kept_parent;
+    std::vector<double>& radius = tree.radius;
+    std::vector<double>& distance = tree.distance;
+    representative.resize(node_count);
+    kept_parent.assign(node_count, no_node);
+    radius.resize(node_count);
+    distance.assign(node_count, 0.0);
     std::vector<NodeId> first_kept_child(node_count, no_node), last_kept_child(node_count, no_node),
         next_kept_sibling(node_count, no_node);
     for (std::size_t i = 0; i < node_count; ++i) {
@@ -1148,155 +1195,169 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         kept_parent[i] = up;
         distance[i] = distance[static_cast<std::size_t>(up)] + length;
     }
-    // 2a. Refinement: a knot child whose first segment is shorter than the knot needs and whose
-    //     branch goes on nearly straight is absorbed: its node gets no ring and the branch's next
-    //     node becomes the knot's child ("skip ahead", JUNCTIONS.md §3.6). Narrowing the knot
-    //     instead would leave the full tubes beyond overlapping each other. The need is the hull's
-    //     clearance offset for the knot's directions (the sweep needs about as much).
-    // Refinement: tip children wrapped into their knot's hull (step 2a), by knot, and the mark.
-    std::vector<std::vector<NodeId>> wrapped_tips_of(options.refine ? node_count : 0);
-    std::vector<char> is_wrapped_tip(options.refine ? node_count : 0, 0);
-    if (options.refine) {
-        constexpr double absorb_max_turn_cos = 0.866; // the branch may turn by at most 30 degrees
-        constexpr double collinear_cos = 1.0 - 1e-12; // siblings in one direction
-        std::vector<std::vector<NodeId>> kids_of(node_count);
-        for (std::size_t i = 0; i < node_count; ++i)
-            if (representative[i] == static_cast<NodeId>(i) && kept_parent[i] != no_node)
-                kids_of[static_cast<std::size_t>(kept_parent[i])].push_back(static_cast<NodeId>(i));
-        auto unit = [&](std::size_t from, NodeId to) {
-            return safe_normalize(skeleton.position[static_cast<std::size_t>(to)] -
-                                      skeleton.position[from],
-                                  dvec3(0.0, 0.0, 1.0));
-        };
-        for (std::size_t b = 0; b < node_count; ++b) {
-            if (representative[b] != static_cast<NodeId>(b)) continue;
-            // A knot whose clearance does not settle (a fan of nearly parallel children) would
-            // spend the iteration's whole budget again in every round of these moves: after the
-            // first such round it gets a twentieth (a fuzzed bush took 240 ms here for 8 k
-            // triangles).
-            std::size_t clearance_budget = knot::clearance_updates;
-            for (int round = 0; round < 256; ++round) {
-                std::vector<NodeId>& kids = kids_of[b];
-                if (kids.size() < 2) break;
-                // Two children leaving in one direction: the shorter is a stretch of the longer,
-                // whose remainder continues from it (no knot can separate collinear tubes).
-                // Children ending at one point (made siblings by these moves or a skip, so step 2
-                // did not see them) are twins as in step 2: moving one onto the other would give
-                // it a segment of length zero, whose direction is NaN.
-                bool changed = false;
-                for (std::size_t p = 0; p < kids.size() && !changed; ++p)
-                    for (std::size_t q = p + 1; q < kids.size() && !changed; ++q) {
-                        if (glm::distance(skeleton.position[static_cast<std::size_t>(kids[p])],
-                                          skeleton.position[static_cast<std::size_t>(kids[q])]) <=
-                            merge_length) {
-                            const std::size_t later = kids[p] < kids[q] ? q : p;
-                            const auto twin = static_cast<std::size_t>(kids[later]);
-                            const NodeId into = kids[later == p ? q : p];
-                            const auto keep = static_cast<std::size_t>(into);
-                            representative[twin] = into;
-                            kept_parent[twin] = no_node;
-                            radius[keep] = std::max(radius[keep], radius[twin]);
-                            for (const NodeId g : kids_of[twin]) {
-                                kept_parent[static_cast<std::size_t>(g)] = into;
-                                kids_of[keep].push_back(g);
-                            }
-                            kids_of[twin].clear();
-                            kids.erase(kids.begin() + static_cast<std::ptrdiff_t>(later));
-                            ++stats.merged_duplicates;
-                            changed = true;
-                            continue;
+    return tree;
+}
+
+// 2a. Refinement: a knot child whose first segment is shorter than the knot needs and whose
+//     branch goes on nearly straight is absorbed: its node gets no ring and the branch's next
+//     node becomes the knot's child ("skip ahead", JUNCTIONS.md §3.6). Narrowing the knot
+//     instead would leave the full tubes beyond overlapping each other. The need is the hull's
+//     clearance offset for the knot's directions (the sweep needs about as much).
+void clean_up_for_refinement(CleanedTree& tree, const Skeleton& skeleton, double merge_length,
+                             MeshStats& stats) {
+    const std::size_t node_count = skeleton.size();
+    std::vector<NodeId>& representative = tree.representative;
+    std::vector<NodeId>& kept_parent = tree.kept_parent;
+    std::vector<double>& radius = tree.radius;
+    std::vector<std::vector<NodeId>>& wrapped_tips_of = tree.wrapped_tips_of;
+    std::vector<char>& is_wrapped_tip = tree.is_wrapped_tip;
+    wrapped_tips_of.resize(node_count);
+    is_wrapped_tip.assign(node_count, 0);
+    constexpr double absorb_max_turn_cos = 0.866; // the branch may turn by at most 30 degrees
+    constexpr double collinear_cos = 1.0 - 1e-12; // siblings in one direction
+    std::vector<std::vector<NodeId>> kids_of(node_count);
+    for (std::size_t i = 0; i < node_count; ++i)
+        if (representative[i] == static_cast<NodeId>(i) && kept_parent[i] != no_node)
+            kids_of[static_cast<std::size_t>(kept_parent[i])].push_back(static_cast<NodeId>(i));
+    auto unit = [&](std::size_t from, NodeId to) {
+        return safe_normalize(skeleton.position[static_cast<std::size_t>(to)] -
+                                  skeleton.position[from],
+                              dvec3(0.0, 0.0, 1.0));
+    };
+    for (std::size_t b = 0; b < node_count; ++b) {
+        if (representative[b] != static_cast<NodeId>(b)) continue;
+        // A knot whose clearance does not settle (a fan of nearly parallel children) would
+        // spend the iteration's whole budget again in every round of these moves: after the
+        // first such round it gets a twentieth (a fuzzed bush took 240 ms here for 8 k
+        // triangles).
+        std::size_t clearance_budget = knot::clearance_updates;
+        for (int round = 0; round < 256; ++round) {
+            std::vector<NodeId>& kids = kids_of[b];
+            if (kids.size() < 2) break;
+            // Two children leaving in one direction: the shorter is a stretch of the longer,
+            // whose remainder continues from it (no knot can separate collinear tubes).
+            // Children ending at one point (made siblings by these moves or a skip, so step 2
+            // did not see them) are twins as in step 2: moving one onto the other would give
+            // it a segment of length zero, whose direction is NaN.
+            bool changed = false;
+            for (std::size_t p = 0; p < kids.size() && !changed; ++p)
+                for (std::size_t q = p + 1; q < kids.size() && !changed; ++q) {
+                    if (glm::distance(skeleton.position[static_cast<std::size_t>(kids[p])],
+                                      skeleton.position[static_cast<std::size_t>(kids[q])]) <=
+                        merge_length) {
+                        const std::size_t later = kids[p] < kids[q] ? q : p;
+                        const auto twin = static_cast<std::size_t>(kids[later]);
+                        const NodeId into = kids[later == p ? q : p];
+                        const auto keep = static_cast<std::size_t>(into);
+                        representative[twin] = into;
+                        kept_parent[twin] = no_node;
+                        radius[keep] = std::max(radius[keep], radius[twin]);
+                        for (const NodeId g : kids_of[twin]) {
+                            kept_parent[static_cast<std::size_t>(g)] = into;
+                            kids_of[keep].push_back(g);
                         }
-                        if (glm::dot(unit(b, kids[p]), unit(b, kids[q])) < collinear_cos) continue;
-                        const auto lp =
-                            glm::distance(skeleton.position[static_cast<std::size_t>(kids[p])],
-                                          skeleton.position[b]);
-                        const auto lq =
-                            glm::distance(skeleton.position[static_cast<std::size_t>(kids[q])],
-                                          skeleton.position[b]);
-                        const std::size_t shorter = lp <= lq ? p : q, longer = lp <= lq ? q : p;
-                        const NodeId moved = kids[longer];
-                        kept_parent[static_cast<std::size_t>(moved)] = kids[shorter];
-                        kids_of[static_cast<std::size_t>(kids[shorter])].push_back(moved);
-                        kids.erase(kids.begin() + static_cast<std::ptrdiff_t>(longer));
-                        ++stats.absorbed_nodes;
+                        kids_of[twin].clear();
+                        kids.erase(kids.begin() + static_cast<std::ptrdiff_t>(later));
+                        ++stats.merged_duplicates;
                         changed = true;
-                    }
-                if (changed) continue;
-                if (kids.size() < 2) break;
-                std::vector<knot::KnotBranch> branches(1);
-                branches[0].axis = kept_parent[b] == no_node
-                                       ? -safe_normalize(skeleton.heading[b], unit(b, kids[0]))
-                                       : unit(b, kept_parent[b]);
-                branches[0].radius = radius[b];
-                for (NodeId c : kids) {
-                    knot::KnotBranch child;
-                    child.axis = unit(b, c);
-                    child.radius = radius[static_cast<std::size_t>(c)];
-                    branches.push_back(child);
-                }
-                const std::vector<double> need =
-                    knot::clearance_offsets(branches, clearance_budget);
-                if (!std::isfinite(need[0])) clearance_budget = knot::clearance_updates / 20;
-                for (std::size_t k = 0; k < kids.size() && !changed; ++k) {
-                    const auto c = static_cast<std::size_t>(kids[k]);
-                    if (kids_of[c].size() != 1) continue; // a tip or a knot: nothing to skip to
-                    const NodeId next = kids_of[c].front();
-                    const double length = glm::distance(skeleton.position[c], skeleton.position[b]);
-                    if (!(0.8 * length < need[k + 1])) continue;
-                    // Skipping must gain room: a branch folding back towards its knot keeps its
-                    // first segment (the knot narrows), since `next` would get a shorter one, or
-                    // none at all where the branch returns to the knot.
-                    if (!(glm::distance(skeleton.position[static_cast<std::size_t>(next)],
-                                        skeleton.position[b]) > length))
                         continue;
-                    if (glm::dot(unit(b, kids[k]), unit(b, next)) < absorb_max_turn_cos) continue;
-                    // `next` takes c's place among b's children; c's node gets no ring.
-                    kept_parent[static_cast<std::size_t>(next)] = static_cast<NodeId>(b);
-                    kids[k] = next;
-                    kids_of[c].clear();
-                    representative[c] = static_cast<NodeId>(b);
-                    kept_parent[c] = no_node;
+                    }
+                    if (glm::dot(unit(b, kids[p]), unit(b, kids[q])) < collinear_cos) continue;
+                    const auto lp = glm::distance(
+                        skeleton.position[static_cast<std::size_t>(kids[p])], skeleton.position[b]);
+                    const auto lq = glm::distance(
+                        skeleton.position[static_cast<std::size_t>(kids[q])], skeleton.position[b]);
+                    const std::size_t shorter = lp <= lq ? p : q, longer = lp <= lq ? q : p;
+                    const NodeId moved = kids[longer];
+                    kept_parent[static_cast<std::size_t>(moved)] = kids[shorter];
+                    kids_of[static_cast<std::size_t>(kids[shorter])].push_back(moved);
+                    kids.erase(kids.begin() + static_cast<std::ptrdiff_t>(longer));
                     ++stats.absorbed_nodes;
                     changed = true;
                 }
-                if (changed) continue;
-                // Children that all end in tips before the knot can separate them (a bush of fat
-                // twigs): no ring placement keeps their full tubes apart, and narrowing the knot
-                // leaves the tubes overlapping beyond it. They are wrapped into the knot instead:
-                // the hull of the parent's ring and the tips' end discs is the whole junction.
-                // Only where the parent's ring can stay behind every tip (its budget is at least
-                // 0.45 of its segment), so that the hull keeps it as a facet.
-                if (kept_parent[b] == no_node) break;
-                bool all_short_tips = true;
-                double behind = 0.0; // how far the tips reach back along the parent
-                for (std::size_t k = 0; k < kids.size() && all_short_tips; ++k) {
-                    const auto c = static_cast<std::size_t>(kids[k]);
-                    const double length = glm::distance(skeleton.position[c], skeleton.position[b]);
-                    all_short_tips = kids_of[c].empty() && 0.8 * length < need[k + 1];
-                    behind = std::max(behind, glm::dot(skeleton.position[c] - skeleton.position[b],
-                                                       branches[0].axis) +
-                                                  (1.0 + tip_cap_height) * radius[c]);
-                }
-                const double parent_length =
-                    glm::distance(skeleton.position[b],
-                                  skeleton.position[static_cast<std::size_t>(kept_parent[b])]);
-                if (!all_short_tips || !(behind + 0.1 * radius[b] < 0.45 * parent_length)) break;
-                for (NodeId c : kids) {
-                    representative[static_cast<std::size_t>(c)] = static_cast<NodeId>(b);
-                    is_wrapped_tip[static_cast<std::size_t>(c)] = 1;
-                    wrapped_tips_of[b].push_back(c);
-                    ++stats.wrapped_tips;
-                }
-                kids.clear();
-                break;
+            if (changed) continue;
+            if (kids.size() < 2) break;
+            std::vector<knot::KnotBranch> branches(1);
+            branches[0].axis = kept_parent[b] == no_node
+                                   ? -safe_normalize(skeleton.heading[b], unit(b, kids[0]))
+                                   : unit(b, kept_parent[b]);
+            branches[0].radius = radius[b];
+            for (NodeId c : kids) {
+                knot::KnotBranch child;
+                child.axis = unit(b, c);
+                child.radius = radius[static_cast<std::size_t>(c)];
+                branches.push_back(child);
             }
+            const std::vector<double> need = knot::clearance_offsets(branches, clearance_budget);
+            if (!std::isfinite(need[0])) clearance_budget = knot::clearance_updates / 20;
+            for (std::size_t k = 0; k < kids.size() && !changed; ++k) {
+                const auto c = static_cast<std::size_t>(kids[k]);
+                if (kids_of[c].size() != 1) continue; // a tip or a knot: nothing to skip to
+                const NodeId next = kids_of[c].front();
+                const double length = glm::distance(skeleton.position[c], skeleton.position[b]);
+                if (!(0.8 * length < need[k + 1])) continue;
+                // Skipping must gain room: a branch folding back towards its knot keeps its
+                // first segment (the knot narrows), since `next` would get a shorter one, or
+                // none at all where the branch returns to the knot.
+                if (!(glm::distance(skeleton.position[static_cast<std::size_t>(next)],
+                                    skeleton.position[b]) > length))
+                    continue;
+                if (glm::dot(unit(b, kids[k]), unit(b, next)) < absorb_max_turn_cos) continue;
+                // `next` takes c's place among b's children; c's node gets no ring.
+                kept_parent[static_cast<std::size_t>(next)] = static_cast<NodeId>(b);
+                kids[k] = next;
+                kids_of[c].clear();
+                representative[c] = static_cast<NodeId>(b);
+                kept_parent[c] = no_node;
+                ++stats.absorbed_nodes;
+                changed = true;
+            }
+            if (changed) continue;
+            // Children that all end in tips before the knot can separate them (a bush of fat
+            // twigs): no ring placement keeps their full tubes apart, and narrowing the knot
+            // leaves the tubes overlapping beyond it. They are wrapped into the knot instead:
+            // the hull of the parent's ring and the tips' end discs is the whole junction.
+            // Only where the parent's ring can stay behind every tip (its budget is at least
+            // 0.45 of its segment), so that the hull keeps it as a facet.
+            if (kept_parent[b] == no_node) break;
+            bool all_short_tips = true;
+            double behind = 0.0; // how far the tips reach back along the parent
+            for (std::size_t k = 0; k < kids.size() && all_short_tips; ++k) {
+                const auto c = static_cast<std::size_t>(kids[k]);
+                const double length = glm::distance(skeleton.position[c], skeleton.position[b]);
+                all_short_tips = kids_of[c].empty() && 0.8 * length < need[k + 1];
+                behind = std::max(behind, glm::dot(skeleton.position[c] - skeleton.position[b],
+                                                   branches[0].axis) +
+                                              (1.0 + tip_cap_height) * radius[c]);
+            }
+            const double parent_length = glm::distance(
+                skeleton.position[b], skeleton.position[static_cast<std::size_t>(kept_parent[b])]);
+            if (!all_short_tips || !(behind + 0.1 * radius[b] < 0.45 * parent_length)) break;
+            for (NodeId c : kids) {
+                representative[static_cast<std::size_t>(c)] = static_cast<NodeId>(b);
+                is_wrapped_tip[static_cast<std::size_t>(c)] = 1;
+                wrapped_tips_of[b].push_back(c);
+                ++stats.wrapped_tips;
+            }
+            kids.clear();
+            break;
         }
     }
+}
+
+// The children lists (CleanedTree::children) of the cleaned tree.
+void index_children(CleanedTree& tree) {
+    const std::size_t node_count = tree.representative.size();
+    const std::vector<NodeId>& representative = tree.representative;
+    const std::vector<NodeId>& kept_parent = tree.kept_parent;
+    std::vector<std::int32_t>& child_total = tree.child_total;
+    std::vector<NodeId>& children = tree.children;
+    child_total.assign(node_count + 1, 0);
     for (std::size_t i = 0; i < node_count; ++i)
         if (representative[i] == static_cast<NodeId>(i) && kept_parent[i] != no_node)
             ++child_total[static_cast<std::size_t>(kept_parent[i]) + 1];
     std::partial_sum(child_total.begin(), child_total.end(), child_total.begin());
-    std::vector<NodeId> children(static_cast<std::size_t>(child_total.back()));
+    children.resize(static_cast<std::size_t>(child_total.back()));
     {
         std::vector<std::int32_t> fill(child_total.begin(), child_total.end() - 1);
         for (std::size_t i = 0; i < node_count; ++i)
@@ -1304,14 +1365,18 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                 children[static_cast<std::size_t>(
                     fill[static_cast<std::size_t>(kept_parent[i])]++)] = static_cast<NodeId>(i);
     }
-    auto child_count = [&](std::size_t i) { return child_total[i + 1] - child_total[i]; };
-    auto first_child = [&](std::size_t i) {
-        return children[static_cast<std::size_t>(child_total[i])];
-    };
+}
 
-    // Parents before children: node order, except where the refinement re-parented a collinear
-    // sibling onto a later one; then depth-first from the roots, children in node order.
-    std::vector<std::size_t> order(node_count);
+// Parents before children: node order, except where the refinement re-parented a collinear
+// sibling onto a later one; then depth-first from the roots, children in node order.
+void order_parents_first(CleanedTree& tree, const MeshOptions& options) {
+    const std::size_t node_count = tree.representative.size();
+    const std::vector<NodeId>& representative = tree.representative;
+    const std::vector<NodeId>& kept_parent = tree.kept_parent;
+    const std::vector<std::int32_t>& child_total = tree.child_total;
+    const std::vector<NodeId>& children = tree.children;
+    std::vector<std::size_t>& order = tree.order;
+    order.resize(node_count);
     std::iota(order.begin(), order.end(), std::size_t{0});
     if (options.refine) {
         order.clear();
@@ -1327,10 +1392,19 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                 stack.push_back(static_cast<std::size_t>(children[static_cast<std::size_t>(c)]));
         }
     }
+}
 
-    // Piece of every node and the piece's largest radius (the resolution rule's reference).
-    std::vector<NodeId> piece(node_count, no_node);
-    std::vector<double> piece_max_radius(node_count, 0.0);
+// Piece of every node and the piece's largest radius (the resolution rule's reference).
+void find_pieces(CleanedTree& tree) {
+    const std::size_t node_count = tree.representative.size();
+    const std::vector<NodeId>& representative = tree.representative;
+    const std::vector<NodeId>& kept_parent = tree.kept_parent;
+    const std::vector<double>& radius = tree.radius;
+    std::vector<NodeId>& piece = tree.piece;
+    std::vector<double>& piece_max_radius = tree.piece_max_radius;
+    const std::vector<std::size_t>& order = tree.order;
+    piece.assign(node_count, no_node);
+    piece_max_radius.assign(node_count, 0.0);
     for (const std::size_t i : order) {
         if (representative[i] != static_cast<NodeId>(i)) continue;
         const NodeId root = kept_parent[i] == no_node
@@ -1340,6 +1414,32 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         piece_max_radius[static_cast<std::size_t>(root)] =
             std::max(piece_max_radius[static_cast<std::size_t>(root)], radius[i]);
     }
+}
+
+Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
+    MeshStats stats;
+    const std::size_t node_count = skeleton.size();
+    const InputScale scale = validate_and_scale(skeleton, options);
+    check_segment_triangles(skeleton, scale, options);
+    CleanedTree tree = merge_short_segments(skeleton, scale, stats);
+    if (options.refine) clean_up_for_refinement(tree, skeleton, scale.merge_length, stats);
+    index_children(tree);
+    order_parents_first(tree, options);
+    find_pieces(tree);
+    const double radius_floor = scale.radius_floor;
+    const std::vector<NodeId>& representative = tree.representative;
+    const std::vector<NodeId>& kept_parent = tree.kept_parent;
+    const std::vector<double>& radius = tree.radius;
+    const std::vector<double>& distance = tree.distance;
+    const std::vector<std::int32_t>& child_total = tree.child_total;
+    const std::vector<NodeId>& children = tree.children;
+    const std::vector<std::vector<NodeId>>& wrapped_tips_of = tree.wrapped_tips_of;
+    const std::vector<char>& is_wrapped_tip = tree.is_wrapped_tip;
+    const std::vector<std::size_t>& order = tree.order;
+    const std::vector<NodeId>& piece = tree.piece;
+    const std::vector<double>& piece_max_radius = tree.piece_max_radius;
+    auto child_count = [&](std::size_t i) { return tree.child_count(i); };
+    auto first_child = [&](std::size_t i) { return tree.first_child(i); };
 
     // 3. Rings, in node order (parents before children), with the tube direction through each,
     //    the parallel-transported frames, and an extra ring splitting every fold.

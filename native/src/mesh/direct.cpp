@@ -1416,41 +1416,38 @@ void find_pieces(CleanedTree& tree) {
     }
 }
 
-Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
-    MeshStats stats;
+// The rings and bands of the tubes (step 3), and the knots joining them.
+struct TreeRings {
+    std::vector<Ring> rings;
+    std::vector<Band> bands;
+    std::vector<std::int32_t> ring_of; // every kept node's own ring (-1 elsewhere)
+    // The ring each knot child's tube starts from (-1 elsewhere): every knot child when refining,
+    // thin children far from their knot in the direct method.
+    std::vector<std::int32_t> start_ring_of;
+    std::vector<Knot> knots;
+    std::vector<std::int32_t> knot_children; // the knots' children's first rings
+};
+
+// 3. Rings, in node order (parents before children), with the tube direction through each,
+//    the parallel-transported frames, and an extra ring splitting every fold.
+TreeRings build_rings(const Skeleton& skeleton, const CleanedTree& tree, const MeshOptions& options,
+                      MeshStats& stats) {
     const std::size_t node_count = skeleton.size();
-    const InputScale scale = validate_and_scale(skeleton, options);
-    check_segment_triangles(skeleton, scale, options);
-    CleanedTree tree = merge_short_segments(skeleton, scale, stats);
-    if (options.refine) clean_up_for_refinement(tree, skeleton, scale.merge_length, stats);
-    index_children(tree);
-    order_parents_first(tree, options);
-    find_pieces(tree);
-    const double radius_floor = scale.radius_floor;
     const std::vector<NodeId>& representative = tree.representative;
     const std::vector<NodeId>& kept_parent = tree.kept_parent;
     const std::vector<double>& radius = tree.radius;
-    const std::vector<double>& distance = tree.distance;
-    const std::vector<std::int32_t>& child_total = tree.child_total;
-    const std::vector<NodeId>& children = tree.children;
     const std::vector<std::vector<NodeId>>& wrapped_tips_of = tree.wrapped_tips_of;
-    const std::vector<char>& is_wrapped_tip = tree.is_wrapped_tip;
-    const std::vector<std::size_t>& order = tree.order;
     const std::vector<NodeId>& piece = tree.piece;
     const std::vector<double>& piece_max_radius = tree.piece_max_radius;
-    auto child_count = [&](std::size_t i) { return tree.child_count(i); };
-    auto first_child = [&](std::size_t i) { return tree.first_child(i); };
-
-    // 3. Rings, in node order (parents before children), with the tube direction through each,
-    //    the parallel-transported frames, and an extra ring splitting every fold.
-    std::vector<Ring> rings;
-    std::vector<Band> bands;
-    std::vector<std::int32_t> ring_of(node_count, -1);
-    // The ring each knot child's tube starts from (-1 elsewhere): every knot child when refining,
-    // thin children far from their knot in the direct method.
-    std::vector<std::int32_t> start_ring_of(node_count, -1);
+    TreeRings result;
+    std::vector<Ring>& rings = result.rings;
+    std::vector<Band>& bands = result.bands;
+    std::vector<std::int32_t>& ring_of = result.ring_of;
+    std::vector<std::int32_t>& start_ring_of = result.start_ring_of;
+    ring_of.assign(node_count, -1);
+    start_ring_of.assign(node_count, -1);
     rings.reserve(node_count + node_count / 8 + 1);
-    for (const std::size_t i : order) {
+    for (const std::size_t i : tree.order) {
         if ((i & 4095) == 0 && options.control.cancelled()) throw CancelledError();
         if (representative[i] != static_cast<NodeId>(i)) continue;
         const NodeId parent = kept_parent[i];
@@ -1459,17 +1456,17 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         ring.radius = radius[i];
         ring.node = static_cast<NodeId>(i);
         if (parent == no_node) {
-            if (child_count(i) == 0) {
+            if (tree.child_count(i) == 0) {
                 ++stats.dropped_pieces; // nothing of positive length grows from this root
                 continue;
             }
             ++stats.pieces;
             ring.is_root = true;
             const dvec3 to_first = safe_normalize(
-                skeleton.position[static_cast<std::size_t>(first_child(i))] - ring.center,
+                skeleton.position[static_cast<std::size_t>(tree.first_child(i))] - ring.center,
                 dvec3(0.0, 0.0, 1.0));
             ring.axis =
-                child_count(i) == 1 ? to_first : safe_normalize(skeleton.heading[i], to_first);
+                tree.child_count(i) == 1 ? to_first : safe_normalize(skeleton.heading[i], to_first);
             ring.e1 = perpendicular_part(skeleton.left[i], ring.axis);
             ring.e2 = glm::cross(ring.axis, ring.e1);
             ring.normal = ring.axis;
@@ -1479,9 +1476,9 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         }
         const auto parent_ring = ring_of[static_cast<std::size_t>(parent)];
         const Ring from = rings[static_cast<std::size_t>(parent_ring)]; // a copy: rings grows
-        const bool continues_branch = child_count(static_cast<std::size_t>(parent)) == 1;
+        const bool continues_branch = tree.child_count(static_cast<std::size_t>(parent)) == 1;
         const dvec3 raw = glm::normalize(ring.center - from.center);
-        ring.is_tip = child_count(i) == 0 && (!options.refine || wrapped_tips_of[i].empty());
+        ring.is_tip = tree.child_count(i) == 0 && (!options.refine || wrapped_tips_of[i].empty());
         std::int32_t lower = parent_ring;
         Ring below = from;
         if (continues_branch && !from.is_root && glm::dot(from.axis, raw) < fold_cos) {
@@ -1548,29 +1545,49 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         rings.push_back(ring);
         if (continues_branch || starts_at_knot) link_band(rings, bands, lower, ring_of[i]);
     }
+    return result;
+}
 
-    // Contour planes: the bisector ("miter") of the two tube directions where a band continues
-    // through the ring, the ring's own axis at tips, knots and roots.
+// Contour planes: the bisector ("miter") of the two tube directions where a band continues
+// through the ring, the ring's own axis at tips, knots and roots.
+void set_contour_planes(std::vector<Ring>& rings) {
     for (Ring& ring : rings) {
         ring.normal = ring.axis;
         if (ring.out_band >= 0 && !ring.is_root && !ring.is_knot_child)
             ring.normal = safe_normalize(ring.axis + ring.out_axis, ring.axis);
     }
+}
 
-    // Vertex counts by the resolution rule (the knot patches need them; direct knots may raise
-    // their parents' counts in step 5).
+// Vertex counts by the resolution rule (the knot patches need them; direct knots may raise
+// their parents' counts in step 5).
+void count_ring_vertices(std::vector<Ring>& rings, const CleanedTree& tree,
+                         const MeshOptions& options) {
+    const std::vector<NodeId>& piece = tree.piece;
+    const std::vector<double>& piece_max_radius = tree.piece_max_radius;
     for (Ring& ring : rings)
         ring.count = ring_count_for(
             ring.radius,
             piece_max_radius[static_cast<std::size_t>(piece[static_cast<std::size_t>(ring.node)])],
             options.resolution);
-    std::vector<Knot> knots;
-    std::vector<std::int32_t> knot_children;
+}
+
+// The knots: every ringed node with at least two children (counting wrapped tips), and the
+// rings their children's tubes start from.
+void collect_knots(TreeRings& tree_rings, const CleanedTree& tree, const MeshOptions& options,
+                   MeshStats& stats) {
+    const std::size_t node_count = tree.representative.size();
+    const std::vector<std::int32_t>& child_total = tree.child_total;
+    const std::vector<NodeId>& children = tree.children;
+    const std::vector<std::vector<NodeId>>& wrapped_tips_of = tree.wrapped_tips_of;
+    const std::vector<std::int32_t>& ring_of = tree_rings.ring_of;
+    const std::vector<std::int32_t>& start_ring_of = tree_rings.start_ring_of;
+    std::vector<Knot>& knots = tree_rings.knots;
+    std::vector<std::int32_t>& knot_children = tree_rings.knot_children;
     for (std::size_t i = 0; i < node_count; ++i) {
         const std::size_t wrapped = options.refine ? wrapped_tips_of[i].size() : 0;
-        if (ring_of[i] < 0 || static_cast<std::size_t>(child_count(i)) + wrapped < 2) continue;
+        if (ring_of[i] < 0 || static_cast<std::size_t>(tree.child_count(i)) + wrapped < 2) continue;
         Knot knot{ring_of[i], static_cast<std::int32_t>(knot_children.size()),
-                  static_cast<std::int32_t>(child_count(i))};
+                  static_cast<std::int32_t>(tree.child_count(i))};
         for (std::int32_t c = child_total[i]; c < child_total[i + 1]; ++c) {
             const auto child = static_cast<std::size_t>(children[static_cast<std::size_t>(c)]);
             knot_children.push_back(start_ring_of[child] >= 0 ? start_ring_of[child]
@@ -1579,190 +1596,237 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         knots.push_back(knot);
     }
     stats.knots = knots.size();
+}
 
-    // 4a. Refinement: a patch per knot (knot.hpp). Each ring may move at most a share of its
-    //     segment: the whole segment when the far end is a plain ring (less what that ring's miter
-    //     excursion needs to keep the band from crossing), 0.45 of it when the far end is another
-    //     knot's ring, so that chained knots always keep a band of a tenth of the segment.
-    std::vector<BuiltPatch> patches;
-    std::vector<char> refined(knots.size(), 0);
-    if (options.refine) {
-        const auto refine_start = std::chrono::steady_clock::now();
-        struct Timer { // the patch time, for the stats, however the loop is left
-            std::chrono::steady_clock::time_point start;
-            double& out;
-            ~Timer() {
-                out = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                                start)
-                          .count();
-            }
-        } timer{refine_start, stats.refine_ms};
-        knot::KnotOptions knot_options;
-        knot_options.interval = options.interval;
-        auto budget = [&](const Ring& far_end, const dvec3& axis, double length, bool far_is_knot) {
-            if (far_is_knot) return 0.45 * length;
-            const double excursion_need = glm::length(excursion(far_end, axis)) / band_clearance;
-            return std::max(0.45 * length, band_clearance * length - excursion_need);
-        };
-        // Every knot's input is read before any ring moves, so the patches are independent of each
-        // other and of the order they are built in (each branch's budget is its share of the
-        // segment as it was drawn).
-        std::vector<BuiltPatch> inputs(knots.size());
-        for (std::size_t k = 0; k < knots.size(); ++k) {
-            if ((k & 255) == 0 && options.control.cancelled()) throw CancelledError();
-            const Knot& knot = knots[k];
-            const Ring& parent = rings[static_cast<std::size_t>(knot.parent_ring)];
-            BuiltPatch& built = inputs[k];
-            built.centre = parent.center;
-            built.knot = k;
-            knot::KnotBranch back;
-            back.axis = -parent.axis;
-            back.radius = parent.radius;
-            back.e1 = parent.e1;
-            back.e2 = -parent.e2;
-            back.vertices = parent.count;
-            if (parent.is_root) {
-                // No segment behind a root: a short stub below it, capped flat.
-                back.max_offset = 2.0 * parent.radius;
-            } else {
-                const Ring& lower = rings[static_cast<std::size_t>(
-                    bands[static_cast<std::size_t>(parent.in_band)].lower)];
-                back.max_offset =
-                    budget(lower, parent.axis, glm::distance(parent.center, lower.center),
-                           lower.is_knot_child);
-            }
-            built.branches.push_back(back);
-            for (std::int32_t c = 0; c < knot.child_count; ++c) {
-                const Ring& start = rings[static_cast<std::size_t>(
-                    knot_children[static_cast<std::size_t>(knot.first_child + c)])];
-                const Ring& end = rings[static_cast<std::size_t>(
-                    bands[static_cast<std::size_t>(start.out_band)].upper)];
-                knot::KnotBranch child;
-                child.axis = start.axis;
-                child.radius = start.radius;
-                child.e1 = start.e1;
-                child.e2 = start.e2;
-                child.vertices = start.count;
-                child.max_offset = budget(end, start.axis, glm::distance(end.center, start.center),
-                                          child_count(static_cast<std::size_t>(end.node)) >= 2);
-                built.branches.push_back(child);
-            }
-            const auto knot_node = static_cast<std::size_t>(parent.node);
-            for (const NodeId tip : wrapped_tips_of[knot_node]) {
-                // The tip's end ring (as the tube would have had it) and its cap's apex.
-                const auto t = static_cast<std::size_t>(tip);
-                const dvec3 end = skeleton.position[t];
-                const dvec3 axis = safe_normalize(end - built.centre, parent.axis);
-                const dvec3 e1 = any_perpendicular(axis);
-                const dvec3 e2 = glm::cross(axis, e1);
-                const int n = ring_count_for(
-                    radius[t], piece_max_radius[static_cast<std::size_t>(piece[knot_node])],
-                    options.resolution);
-                for (int j = 0; j < n; ++j) {
-                    built.free_points.push_back(
-                        knot::ring_vertex(end, axis, e1, e2, radius[t], 0.0, j, n));
-                    built.free_point_node.push_back(tip);
-                }
-                built.free_points.push_back(end + tip_cap_height * radius[t] * axis);
+// Step 4a's input: every knot's branches (and wrapped tips) as drawn, with the share of its
+// segment each ring may move.
+std::vector<BuiltPatch> knot_patch_inputs(const Skeleton& skeleton, const CleanedTree& tree,
+                                          const TreeRings& tree_rings, const MeshOptions& options) {
+    const std::vector<double>& radius = tree.radius;
+    const std::vector<std::vector<NodeId>>& wrapped_tips_of = tree.wrapped_tips_of;
+    const std::vector<NodeId>& piece = tree.piece;
+    const std::vector<double>& piece_max_radius = tree.piece_max_radius;
+    const std::vector<Ring>& rings = tree_rings.rings;
+    const std::vector<Band>& bands = tree_rings.bands;
+    const std::vector<Knot>& knots = tree_rings.knots;
+    const std::vector<std::int32_t>& knot_children = tree_rings.knot_children;
+    auto budget = [&](const Ring& far_end, const dvec3& axis, double length, bool far_is_knot) {
+        if (far_is_knot) return 0.45 * length;
+        const double excursion_need = glm::length(excursion(far_end, axis)) / band_clearance;
+        return std::max(0.45 * length, band_clearance * length - excursion_need);
+    };
+    // Every knot's input is read before any ring moves, so the patches are independent of each
+    // other and of the order they are built in (each branch's budget is its share of the
+    // segment as it was drawn).
+    std::vector<BuiltPatch> inputs(knots.size());
+    for (std::size_t k = 0; k < knots.size(); ++k) {
+        if ((k & 255) == 0 && options.control.cancelled()) throw CancelledError();
+        const Knot& knot = knots[k];
+        const Ring& parent = rings[static_cast<std::size_t>(knot.parent_ring)];
+        BuiltPatch& built = inputs[k];
+        built.centre = parent.center;
+        built.knot = k;
+        knot::KnotBranch back;
+        back.axis = -parent.axis;
+        back.radius = parent.radius;
+        back.e1 = parent.e1;
+        back.e2 = -parent.e2;
+        back.vertices = parent.count;
+        if (parent.is_root) {
+            // No segment behind a root: a short stub below it, capped flat.
+            back.max_offset = 2.0 * parent.radius;
+        } else {
+            const Ring& lower = rings[static_cast<std::size_t>(
+                bands[static_cast<std::size_t>(parent.in_band)].lower)];
+            back.max_offset = budget(lower, parent.axis, glm::distance(parent.center, lower.center),
+                                     lower.is_knot_child);
+        }
+        built.branches.push_back(back);
+        for (std::int32_t c = 0; c < knot.child_count; ++c) {
+            const Ring& start = rings[static_cast<std::size_t>(
+                knot_children[static_cast<std::size_t>(knot.first_child + c)])];
+            const Ring& end = rings[static_cast<std::size_t>(
+                bands[static_cast<std::size_t>(start.out_band)].upper)];
+            knot::KnotBranch child;
+            child.axis = start.axis;
+            child.radius = start.radius;
+            child.e1 = start.e1;
+            child.e2 = start.e2;
+            child.vertices = start.count;
+            child.max_offset = budget(end, start.axis, glm::distance(end.center, start.center),
+                                      tree.child_count(static_cast<std::size_t>(end.node)) >= 2);
+            built.branches.push_back(child);
+        }
+        const auto knot_node = static_cast<std::size_t>(parent.node);
+        for (const NodeId tip : wrapped_tips_of[knot_node]) {
+            // The tip's end ring (as the tube would have had it) and its cap's apex.
+            const auto t = static_cast<std::size_t>(tip);
+            const dvec3 end = skeleton.position[t];
+            const dvec3 axis = safe_normalize(end - built.centre, parent.axis);
+            const dvec3 e1 = any_perpendicular(axis);
+            const dvec3 e2 = glm::cross(axis, e1);
+            const int n = ring_count_for(
+                radius[t], piece_max_radius[static_cast<std::size_t>(piece[knot_node])],
+                options.resolution);
+            for (int j = 0; j < n; ++j) {
+                built.free_points.push_back(
+                    knot::ring_vertex(end, axis, e1, e2, radius[t], 0.0, j, n));
                 built.free_point_node.push_back(tip);
             }
+            built.free_points.push_back(end + tip_cap_height * radius[t] * axis);
+            built.free_point_node.push_back(tip);
         }
-        const std::vector<char> built_ok = build_patches(inputs, knot_options, options);
-        for (std::size_t k = 0; k < knots.size(); ++k) {
-            const Knot& knot = knots[k];
-            BuiltPatch& built = inputs[k];
-            if (!built_ok[k]) {
-                if (knot.child_count == 0) {
-                    // Wrapped tips whose hull does not fit: the knot's ring is capped as a tip
-                    // (the twigs are lost, the surface stays closed).
-                    ++stats.knots_direct;
-                    rings[static_cast<std::size_t>(knot.parent_ring)].is_tip = true;
-                    continue;
-                }
-                // No construction fits (e.g. two children leaving in exactly one direction):
-                // this knot keeps the direct stitch, its children's rings halfway up their
-                // budgets.
+    }
+    return inputs;
+}
+
+// Step 4a's result: the refined knots' patches and, by knot, whether it has one.
+struct RefinedKnots {
+    std::vector<BuiltPatch> patches;
+    std::vector<char> refined;
+};
+
+// 4a. Refinement: a patch per knot (knot.hpp). Each ring may move at most a share of its
+//     segment: the whole segment when the far end is a plain ring (less what that ring's miter
+//     excursion needs to keep the band from crossing), 0.45 of it when the far end is another
+//     knot's ring, so that chained knots always keep a band of a tenth of the segment.
+RefinedKnots refine_knots(const Skeleton& skeleton, const CleanedTree& tree, TreeRings& tree_rings,
+                          const MeshOptions& options, MeshStats& stats) {
+    std::vector<Ring>& rings = tree_rings.rings;
+    const std::vector<Knot>& knots = tree_rings.knots;
+    const std::vector<std::int32_t>& knot_children = tree_rings.knot_children;
+    RefinedKnots result;
+    std::vector<BuiltPatch>& patches = result.patches;
+    std::vector<char>& refined = result.refined;
+    refined.assign(knots.size(), 0);
+    if (!options.refine) return result;
+    const auto refine_start = std::chrono::steady_clock::now();
+    struct Timer { // the patch time, for the stats, however the loop is left
+        std::chrono::steady_clock::time_point start;
+        double& out;
+        ~Timer() {
+            out =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                    .count();
+        }
+    } timer{refine_start, stats.refine_ms};
+    knot::KnotOptions knot_options;
+    knot_options.interval = options.interval;
+    std::vector<BuiltPatch> inputs = knot_patch_inputs(skeleton, tree, tree_rings, options);
+    const std::vector<char> built_ok = build_patches(inputs, knot_options, options);
+    for (std::size_t k = 0; k < knots.size(); ++k) {
+        const Knot& knot = knots[k];
+        BuiltPatch& built = inputs[k];
+        if (!built_ok[k]) {
+            if (knot.child_count == 0) {
+                // Wrapped tips whose hull does not fit: the knot's ring is capped as a tip
+                // (the twigs are lost, the surface stays closed).
                 ++stats.knots_direct;
-                for (std::size_t b = 1; b < built.branches.size(); ++b) {
-                    Ring& start = rings[static_cast<std::size_t>(
-                        knot_children[static_cast<std::size_t>(knot.first_child) + b - 1])];
-                    start.center += 0.5 * built.branches[b].max_offset * start.axis;
-                }
+                rings[static_cast<std::size_t>(knot.parent_ring)].is_tip = true;
                 continue;
             }
-            const knot::KnotPatch& patch = built.patch;
-            refined[k] = 1;
-            ++(patch.kind == knot::KnotKind::sweep ? stats.knots_sweep : stats.knots_hull);
-            stats.knots_narrowed += patch.radius_scale < 1.0 ? 1 : 0;
-            stats.sweep_fallbacks += patch.fell_back ? 1 : 0;
-            stats.inserted_contours += static_cast<std::uint64_t>(patch.inserted_contours);
-            const auto index = static_cast<std::int32_t>(patches.size());
-            for (std::size_t b = 0; b < built.branches.size(); ++b) {
-                const std::int32_t r =
-                    b == 0 ? knot.parent_ring
-                           : knot_children[static_cast<std::size_t>(knot.first_child) + b - 1];
-                Ring& ring = rings[static_cast<std::size_t>(r)];
-                ring.center = built.centre + patch.ring_offset[b] * built.branches[b].axis;
-                ring.scale = patch.radius_scale;
-                ring.fixed = true;
-                ring.patch = index;
-                ring.patch_branch = static_cast<std::int32_t>(b);
+            // No construction fits (e.g. two children leaving in exactly one direction):
+            // this knot keeps the direct stitch, its children's rings halfway up their
+            // budgets.
+            ++stats.knots_direct;
+            for (std::size_t b = 1; b < built.branches.size(); ++b) {
+                Ring& start = rings[static_cast<std::size_t>(
+                    knot_children[static_cast<std::size_t>(knot.first_child) + b - 1])];
+                start.center += 0.5 * built.branches[b].max_offset * start.axis;
             }
-            patches.push_back(std::move(built));
+            continue;
         }
+        const knot::KnotPatch& patch = built.patch;
+        refined[k] = 1;
+        ++(patch.kind == knot::KnotKind::sweep ? stats.knots_sweep : stats.knots_hull);
+        stats.knots_narrowed += patch.radius_scale < 1.0 ? 1 : 0;
+        stats.sweep_fallbacks += patch.fell_back ? 1 : 0;
+        stats.inserted_contours += static_cast<std::uint64_t>(patch.inserted_contours);
+        const auto index = static_cast<std::int32_t>(patches.size());
+        for (std::size_t b = 0; b < built.branches.size(); ++b) {
+            const std::int32_t r =
+                b == 0 ? knot.parent_ring
+                       : knot_children[static_cast<std::size_t>(knot.first_child) + b - 1];
+            Ring& ring = rings[static_cast<std::size_t>(r)];
+            ring.center = built.centre + patch.ring_offset[b] * built.branches[b].axis;
+            ring.scale = patch.radius_scale;
+            ring.fixed = true;
+            ring.patch = index;
+            ring.patch_branch = static_cast<std::int32_t>(b);
+        }
+        patches.push_back(std::move(built));
     }
+    return result;
+}
 
-    // 4. The crossing rule: along a band of length L the two contours' excursions may use at most
-    //    band_clearance * L, otherwise both rings are shrunk. Shrinking only ever decreases
-    //    scales, and a band once satisfied by f stays satisfied under further shrinking (the
-    //    excursion difference is convex in the two scales and the box [0, f]^2 was checked at its
-    //    corners), so the worklist terminates.
-    {
-        std::vector<std::int32_t> work(bands.size());
-        std::iota(work.begin(), work.end(), 0);
-        std::vector<char> queued(bands.size(), 1);
-        while (!work.empty()) {
-            const std::int32_t b = work.back();
-            work.pop_back();
-            queued[static_cast<std::size_t>(b)] = 0;
-            Ring& lower = rings[static_cast<std::size_t>(bands[static_cast<std::size_t>(b)].lower)];
-            Ring& upper = rings[static_cast<std::size_t>(bands[static_cast<std::size_t>(b)].upper)];
-            const dvec3 axis = upper.axis;
-            const double length = glm::distance(upper.center, lower.center);
-            const dvec3 ex_lower = excursion(lower, axis), ex_upper = excursion(upper, axis);
-            const double allowed = band_clearance * length;
-            if (glm::length(upper.scale * ex_upper - lower.scale * ex_lower) <= allowed) continue;
-            const double worst = std::max(
-                {glm::length(ex_lower), glm::length(ex_upper), glm::length(ex_upper - ex_lower)});
-            const double f = allowed / worst;
-            auto shrink = [&](Ring& ring, std::int32_t neighbour_band) {
-                if (ring.fixed) return; // a patch's ring: flat, its band end needs no room
-                const double floor = radius_floor / ring.radius;
-                const double next = std::max(std::min(ring.scale, f), std::min(floor, 1.0));
-                if (next < ring.scale) {
-                    ring.scale = next;
-                    if (neighbour_band >= 0 && !queued[static_cast<std::size_t>(neighbour_band)]) {
-                        queued[static_cast<std::size_t>(neighbour_band)] = 1;
-                        work.push_back(neighbour_band);
-                    }
+// 4. The crossing rule: along a band of length L the two contours' excursions may use at most
+//    band_clearance * L, otherwise both rings are shrunk. Shrinking only ever decreases
+//    scales, and a band once satisfied by f stays satisfied under further shrinking (the
+//    excursion difference is convex in the two scales and the box [0, f]^2 was checked at its
+//    corners), so the worklist terminates.
+void apply_crossing_rule(std::vector<Ring>& rings, const std::vector<Band>& bands,
+                         double radius_floor, MeshStats& stats) {
+    std::vector<std::int32_t> work(bands.size());
+    std::iota(work.begin(), work.end(), 0);
+    std::vector<char> queued(bands.size(), 1);
+    while (!work.empty()) {
+        const std::int32_t b = work.back();
+        work.pop_back();
+        queued[static_cast<std::size_t>(b)] = 0;
+        Ring& lower = rings[static_cast<std::size_t>(bands[static_cast<std::size_t>(b)].lower)];
+        Ring& upper = rings[static_cast<std::size_t>(bands[static_cast<std::size_t>(b)].upper)];
+        const dvec3 axis = upper.axis;
+        const double length = glm::distance(upper.center, lower.center);
+        const dvec3 ex_lower = excursion(lower, axis), ex_upper = excursion(upper, axis);
+        const double allowed = band_clearance * length;
+        if (glm::length(upper.scale * ex_upper - lower.scale * ex_lower) <= allowed) continue;
+        const double worst = std::max(
+            {glm::length(ex_lower), glm::length(ex_upper), glm::length(ex_upper - ex_lower)});
+        const double f = allowed / worst;
+        auto shrink = [&](Ring& ring, std::int32_t neighbour_band) {
+            if (ring.fixed) return; // a patch's ring: flat, its band end needs no room
+            const double floor = radius_floor / ring.radius;
+            const double next = std::max(std::min(ring.scale, f), std::min(floor, 1.0));
+            if (next < ring.scale) {
+                ring.scale = next;
+                if (neighbour_band >= 0 && !queued[static_cast<std::size_t>(neighbour_band)]) {
+                    queued[static_cast<std::size_t>(neighbour_band)] = 1;
+                    work.push_back(neighbour_band);
                 }
-            };
-            shrink(lower, lower.in_band);
-            shrink(upper, upper.out_band);
-        }
-        for (const Ring& ring : rings)
-            stats.shrunk_rings += ring.scale < 1.0 ? 1 : 0;
+            }
+        };
+        shrink(lower, lower.in_band);
+        shrink(upper, upper.out_band);
     }
+    for (const Ring& ring : rings)
+        stats.shrunk_rings += ring.scale < 1.0 ? 1 : 0;
+}
 
-    // 5. The composite contours of the direct knots (all of them unless refining). Knot parents
-    //    need at least one vertex per leaf of their children's spanning tree, so knots are
-    //    planned children first (descending node order) with the children's counts final.
-    // Plans are kept for the stitch: they only read the children's rings (final by then) and the
-    // parent ring's centre and axis, and look up vertex offsets when stitching.
+// Step 5's result: the direct knots' stitch plans.
+struct CompositePlans {
     std::vector<KnotStitcher> planned;
-    std::vector<std::int32_t> plan_of(knots.size(), -1);
+    std::vector<std::int32_t> plan_of; // by knot, into planned (-1: no composite stitch)
+    KnotStitcher::Scratch scratch;     // shared by the plans and the stitches
+};
+
+// 5. The composite contours of the direct knots (all of them unless refining). Knot parents
+//    need at least one vertex per leaf of their children's spanning tree, so knots are
+//    planned children first (descending node order) with the children's counts final.
+// Plans are kept for the stitch: they only read the children's rings (final by then) and the
+// parent ring's centre and axis, and look up vertex offsets when stitching.
+CompositePlans plan_composite_contours(TreeRings& tree_rings, const RefinedKnots& refined_knots,
+                                       const MeshOptions& options) {
+    std::vector<Ring>& rings = tree_rings.rings;
+    const std::vector<Knot>& knots = tree_rings.knots;
+    const std::vector<std::int32_t>& knot_children = tree_rings.knot_children;
+    const std::vector<BuiltPatch>& patches = refined_knots.patches;
+    const std::vector<char>& refined = refined_knots.refined;
+    CompositePlans plans;
+    std::vector<KnotStitcher>& planned = plans.planned;
+    std::vector<std::int32_t>& plan_of = plans.plan_of;
+    KnotStitcher::Scratch& plan_scratch = plans.scratch;
+    plan_of.assign(knots.size(), -1);
     planned.reserve(knots.size() - patches.size());
-    KnotStitcher::Scratch plan_scratch;
     for (auto knot = knots.rbegin(); knot != knots.rend(); ++knot) {
         if (((knots.rend() - knot) & 1023) == 0 && options.control.cancelled())
             throw CancelledError();
@@ -1779,48 +1843,87 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                          parent, plan_scratch);
         parent.count = std::max(parent.count, static_cast<std::int32_t>(leaves));
     }
-    // 5a. Long bands get extra rings (the contract's 1 degree floor holds for both methods).
-    split_long_bands(rings, bands);
+    return plans;
+}
+
+// The vertices: every ring's (from its first_vertex on), then every patch's interior ones (from
+// its first_interior on).
+std::vector<dvec3> place_vertices(std::vector<Ring>& rings, std::vector<BuiltPatch>& patches,
+                                  const MeshOptions& options) {
     std::vector<dvec3> vertices;
-    {
-        std::int64_t next = 0;
-        for (Ring& ring : rings) {
-            ring.first_vertex = static_cast<std::int32_t>(std::min<std::int64_t>(next, INT32_MAX));
-            next += ring.count;
-        }
-        std::int64_t interior = 0;
-        for (const BuiltPatch& built : patches)
-            interior += static_cast<std::int64_t>(built.patch.interior.size());
-        if (next + interior > INT32_MAX / 2)
-            throw LimitError("max_vertices", static_cast<std::uint64_t>(next + interior),
-                             "lower --resolution");
-        vertices.resize(static_cast<std::size_t>(next));
-        // Every ring fills its own slice of `vertices` (a sine and a cosine per vertex).
-        auto place_rings = [&](std::size_t first, std::size_t last) {
-            for (std::size_t r = first; r < last; ++r) {
-                const Ring& ring = rings[r];
-                for (std::int32_t j = 0; j < ring.count; ++j) {
-                    dvec3& v = vertices[static_cast<std::size_t>(ring.first_vertex + j)];
-                    if (ring.patch < 0) {
-                        v = ring_vertex(ring, j);
-                        continue;
-                    }
-                    const BuiltPatch& built = patches[static_cast<std::size_t>(ring.patch)];
-                    const auto b = static_cast<std::size_t>(ring.patch_branch);
-                    v = knot::ring_vertex(built.centre, built.branches[b],
-                                          built.patch.ring_offset[b], built.patch.radius_scale,
-                                          patch_index(ring.patch_branch, j, ring.count));
-                }
-            }
-            return 0;
-        };
-        mesh_detail::in_two_halves(rings.size(), options.threads, 8192, place_rings);
-        for (BuiltPatch& built : patches) {
-            built.first_interior = static_cast<std::int32_t>(vertices.size());
-            vertices.insert(vertices.end(), built.patch.interior.begin(),
-                            built.patch.interior.end());
-        }
+    std::int64_t next = 0;
+    for (Ring& ring : rings) {
+        ring.first_vertex = static_cast<std::int32_t>(std::min<std::int64_t>(next, INT32_MAX));
+        next += ring.count;
     }
+    std::int64_t interior = 0;
+    for (const BuiltPatch& built : patches)
+        interior += static_cast<std::int64_t>(built.patch.interior.size());
+    if (next + interior > INT32_MAX / 2)
+        throw LimitError("max_vertices", static_cast<std::uint64_t>(next + interior),
+                         "lower --resolution");
+    vertices.resize(static_cast<std::size_t>(next));
+    // Every ring fills its own slice of `vertices` (a sine and a cosine per vertex).
+    auto place_rings = [&](std::size_t first, std::size_t last) {
+        for (std::size_t r = first; r < last; ++r) {
+            const Ring& ring = rings[r];
+            for (std::int32_t j = 0; j < ring.count; ++j) {
+                dvec3& v = vertices[static_cast<std::size_t>(ring.first_vertex + j)];
+                if (ring.patch < 0) {
+                    v = ring_vertex(ring, j);
+                    continue;
+                }
+                const BuiltPatch& built = patches[static_cast<std::size_t>(ring.patch)];
+                const auto b = static_cast<std::size_t>(ring.patch_branch);
+                v = knot::ring_vertex(built.centre, built.branches[b], built.patch.ring_offset[b],
+                                      built.patch.radius_scale,
+                                      patch_index(ring.patch_branch, j, ring.count));
+            }
+        }
+        return 0;
+    };
+    mesh_detail::in_two_halves(rings.size(), options.threads, 8192, place_rings);
+    for (BuiltPatch& built : patches) {
+        built.first_interior = static_cast<std::int32_t>(vertices.size());
+        vertices.insert(vertices.end(), built.patch.interior.begin(), built.patch.interior.end());
+    }
+    return vertices;
+}
+
+Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
+    MeshStats stats;
+    const InputScale scale = validate_and_scale(skeleton, options);
+    check_segment_triangles(skeleton, scale, options);
+    CleanedTree tree = merge_short_segments(skeleton, scale, stats);
+    if (options.refine) clean_up_for_refinement(tree, skeleton, scale.merge_length, stats);
+    index_children(tree);
+    order_parents_first(tree, options);
+    find_pieces(tree);
+    TreeRings tree_rings = build_rings(skeleton, tree, options, stats);
+    set_contour_planes(tree_rings.rings);
+    count_ring_vertices(tree_rings.rings, tree, options);
+    collect_knots(tree_rings, tree, options, stats);
+    RefinedKnots refined_knots = refine_knots(skeleton, tree, tree_rings, options, stats);
+    apply_crossing_rule(tree_rings.rings, tree_rings.bands, scale.radius_floor, stats);
+    CompositePlans plans = plan_composite_contours(tree_rings, refined_knots, options);
+    // 5a. Long bands get extra rings (the contract's 1 degree floor holds for both methods).
+    split_long_bands(tree_rings.rings, tree_rings.bands);
+    std::vector<dvec3> vertices = place_vertices(tree_rings.rings, refined_knots.patches, options);
+    const std::vector<NodeId>& kept_parent = tree.kept_parent;
+    const std::vector<double>& radius = tree.radius;
+    const std::vector<double>& distance = tree.distance;
+    const std::vector<std::int32_t>& child_total = tree.child_total;
+    const std::vector<NodeId>& children = tree.children;
+    const std::vector<std::vector<NodeId>>& wrapped_tips_of = tree.wrapped_tips_of;
+    const std::vector<char>& is_wrapped_tip = tree.is_wrapped_tip;
+    std::vector<Ring>& rings = tree_rings.rings;
+    const std::vector<Band>& bands = tree_rings.bands;
+    const std::vector<Knot>& knots = tree_rings.knots;
+    const std::vector<std::int32_t>& knot_children = tree_rings.knot_children;
+    std::vector<BuiltPatch>& patches = refined_knots.patches;
+    std::vector<KnotStitcher>& planned = plans.planned;
+    const std::vector<std::int32_t>& plan_of = plans.plan_of;
+    KnotStitcher::Scratch& plan_scratch = plans.scratch;
 
     // 6. Size check, then triangles.
     std::uint64_t triangle_total = 0;

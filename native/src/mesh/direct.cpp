@@ -1890,42 +1890,16 @@ std::vector<dvec3> place_vertices(std::vector<Ring>& rings, std::vector<BuiltPat
     return vertices;
 }
 
-Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
-    MeshStats stats;
-    const InputScale scale = validate_and_scale(skeleton, options);
-    check_segment_triangles(skeleton, scale, options);
-    CleanedTree tree = merge_short_segments(skeleton, scale, stats);
-    if (options.refine) clean_up_for_refinement(tree, skeleton, scale.merge_length, stats);
-    index_children(tree);
-    order_parents_first(tree, options);
-    find_pieces(tree);
-    TreeRings tree_rings = build_rings(skeleton, tree, options, stats);
-    set_contour_planes(tree_rings.rings);
-    count_ring_vertices(tree_rings.rings, tree, options);
-    collect_knots(tree_rings, tree, options, stats);
-    RefinedKnots refined_knots = refine_knots(skeleton, tree, tree_rings, options, stats);
-    apply_crossing_rule(tree_rings.rings, tree_rings.bands, scale.radius_floor, stats);
-    CompositePlans plans = plan_composite_contours(tree_rings, refined_knots, options);
-    // 5a. Long bands get extra rings (the contract's 1 degree floor holds for both methods).
-    split_long_bands(tree_rings.rings, tree_rings.bands);
-    std::vector<dvec3> vertices = place_vertices(tree_rings.rings, refined_knots.patches, options);
-    const std::vector<NodeId>& kept_parent = tree.kept_parent;
-    const std::vector<double>& radius = tree.radius;
-    const std::vector<double>& distance = tree.distance;
-    const std::vector<std::int32_t>& child_total = tree.child_total;
-    const std::vector<NodeId>& children = tree.children;
-    const std::vector<std::vector<NodeId>>& wrapped_tips_of = tree.wrapped_tips_of;
-    const std::vector<char>& is_wrapped_tip = tree.is_wrapped_tip;
-    std::vector<Ring>& rings = tree_rings.rings;
+// 6. Size check (before any triangle is made); returns the triangle total.
+std::uint64_t check_mesh_size(const TreeRings& tree_rings, const RefinedKnots& refined_knots,
+                              const CompositePlans& plans, const std::vector<dvec3>& vertices,
+                              const MeshOptions& options) {
+    const std::vector<Ring>& rings = tree_rings.rings;
     const std::vector<Band>& bands = tree_rings.bands;
     const std::vector<Knot>& knots = tree_rings.knots;
     const std::vector<std::int32_t>& knot_children = tree_rings.knot_children;
-    std::vector<BuiltPatch>& patches = refined_knots.patches;
-    std::vector<KnotStitcher>& planned = plans.planned;
+    const std::vector<BuiltPatch>& patches = refined_knots.patches;
     const std::vector<std::int32_t>& plan_of = plans.plan_of;
-    KnotStitcher::Scratch& plan_scratch = plans.scratch;
-
-    // 6. Size check, then triangles.
     std::uint64_t triangle_total = 0;
     for (const Band& band : bands)
         triangle_total +=
@@ -1955,48 +1929,67 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         throw too_many_triangles("the mesh would have", triangle_total, options);
     if (vertices.size() + caps > static_cast<std::size_t>(INT32_MAX))
         throw LimitError("max_vertices", vertices.size() + caps, "lower --resolution");
+    return triangle_total;
+}
 
-    Mesh mesh;
-    mesh.triangles.reserve(static_cast<std::size_t>(triangle_total) * 3);
-    TriangleSink sink(mesh.triangles);
+// The bands' triangles.
+void stitch_bands(const std::vector<Ring>& rings, const std::vector<Band>& bands,
+                  TriangleSink& sink) {
     for (const Band& band : bands)
         stitch_band(rings[static_cast<std::size_t>(band.lower)],
                     rings[static_cast<std::size_t>(band.upper)], sink);
-    {
-        StitchFlipper flipper;
-        std::vector<char> stitches_of_ring(rings.size(), 0), shared_ring(rings.size(), 0);
-        for (std::size_t k = 0; k < knots.size(); ++k) {
-            if (plan_of[k] < 0) continue;
-            ++stitches_of_ring[static_cast<std::size_t>(knots[k].parent_ring)];
-            for (std::int32_t c = 0; c < knots[k].child_count; ++c)
-                ++stitches_of_ring[static_cast<std::size_t>(
-                    knot_children[static_cast<std::size_t>(knots[k].first_child + c)])];
-        }
-        for (std::size_t r = 0; r < rings.size(); ++r)
-            shared_ring[r] = stitches_of_ring[r] > 1;
-        for (std::size_t k = 0; k < knots.size(); ++k) {
-            if ((k & 1023) == 0 && options.control.cancelled()) throw CancelledError();
-            const Knot& knot = knots[k];
-            if (plan_of[k] < 0) continue;
-            const std::size_t first_triangle = mesh.triangles.size() / 3;
-            KnotStitcher& stitcher = planned[static_cast<std::size_t>(plan_of[k])];
-            const Ring& parent = rings[static_cast<std::size_t>(knot.parent_ring)];
-            stitcher.stitch(parent, vertices, sink, plan_scratch);
-            const std::span<std::int32_t> stitched =
-                std::span<std::int32_t>(mesh.triangles).subspan(3 * first_triangle);
-            // Most stitches meet the floor as they are; the others are stitched again, and
-            // whatever is still under it gets the flips (which check it again).
-            if (!any_below_floor(vertices, stitched)) continue;
-            stitcher.restitch(parent, vertices, stitched, plan_scratch);
-            flipper.improve(
-                rings, shared_ring, knot.parent_ring,
-                std::span<const std::int32_t>(knot_children.data() + knot.first_child,
-                                              static_cast<std::size_t>(knot.child_count)),
-                vertices, stitched);
-        }
+}
+
+// The direct knots' triangles: the planned composite stitches, improved where they fall under
+// the angle floor.
+void stitch_composite_knots(const TreeRings& tree_rings, CompositePlans& plans,
+                            const std::vector<dvec3>& vertices, const MeshOptions& options,
+                            Mesh& mesh, TriangleSink& sink) {
+    const std::vector<Ring>& rings = tree_rings.rings;
+    const std::vector<Knot>& knots = tree_rings.knots;
+    const std::vector<std::int32_t>& knot_children = tree_rings.knot_children;
+    std::vector<KnotStitcher>& planned = plans.planned;
+    const std::vector<std::int32_t>& plan_of = plans.plan_of;
+    KnotStitcher::Scratch& plan_scratch = plans.scratch;
+    StitchFlipper flipper;
+    std::vector<char> stitches_of_ring(rings.size(), 0), shared_ring(rings.size(), 0);
+    for (std::size_t k = 0; k < knots.size(); ++k) {
+        if (plan_of[k] < 0) continue;
+        ++stitches_of_ring[static_cast<std::size_t>(knots[k].parent_ring)];
+        for (std::int32_t c = 0; c < knots[k].child_count; ++c)
+            ++stitches_of_ring[static_cast<std::size_t>(
+                knot_children[static_cast<std::size_t>(knots[k].first_child + c)])];
     }
-    // The refined knots' patches: branch b's ring vertex k is the tube ring's vertex
-    // patch_index(b, k) (the map is an involution), interior vertices follow the rings.
+    for (std::size_t r = 0; r < rings.size(); ++r)
+        shared_ring[r] = stitches_of_ring[r] > 1;
+    for (std::size_t k = 0; k < knots.size(); ++k) {
+        if ((k & 1023) == 0 && options.control.cancelled()) throw CancelledError();
+        const Knot& knot = knots[k];
+        if (plan_of[k] < 0) continue;
+        const std::size_t first_triangle = mesh.triangles.size() / 3;
+        KnotStitcher& stitcher = planned[static_cast<std::size_t>(plan_of[k])];
+        const Ring& parent = rings[static_cast<std::size_t>(knot.parent_ring)];
+        stitcher.stitch(parent, vertices, sink, plan_scratch);
+        const std::span<std::int32_t> stitched =
+            std::span<std::int32_t>(mesh.triangles).subspan(3 * first_triangle);
+        // Most stitches meet the floor as they are; the others are stitched again, and
+        // whatever is still under it gets the flips (which check it again).
+        if (!any_below_floor(vertices, stitched)) continue;
+        stitcher.restitch(parent, vertices, stitched, plan_scratch);
+        flipper.improve(rings, shared_ring, knot.parent_ring,
+                        std::span<const std::int32_t>(knot_children.data() + knot.first_child,
+                                                      static_cast<std::size_t>(knot.child_count)),
+                        vertices, stitched);
+    }
+}
+
+// The refined knots' patches: branch b's ring vertex k is the tube ring's vertex
+// patch_index(b, k) (the map is an involution), interior vertices follow the rings.
+void add_patch_triangles(const TreeRings& tree_rings, const std::vector<BuiltPatch>& patches,
+                         TriangleSink& sink) {
+    const std::vector<Ring>& rings = tree_rings.rings;
+    const std::vector<Knot>& knots = tree_rings.knots;
+    const std::vector<std::int32_t>& knot_children = tree_rings.knot_children;
     for (const BuiltPatch& built : patches) {
         const Knot& knot = knots[built.knot];
         auto mesh_index = [&](knot::VertexRef v) {
@@ -2011,9 +2004,12 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         for (const auto& t : built.patch.triangles)
             sink.add(mesh_index(t[0]), mesh_index(t[1]), mesh_index(t[2]));
     }
+}
 
-    // Caps: flat fans at roots (a tree stands on its base), small cones at tips.
-    const std::size_t ring_vertices = vertices.size();
+// Caps: flat fans at roots (a tree stands on its base), small cones at tips.
+// Returns the node of every apex, in order (they follow the ring and patch vertices).
+std::vector<std::int32_t> add_caps(const std::vector<Ring>& rings, std::vector<dvec3>& vertices,
+                                   TriangleSink& sink, MeshStats& stats) {
     std::vector<std::int32_t> apex_node;
     for (std::size_t r = 0; r < rings.size(); ++r) {
         const Ring& ring = rings[r];
@@ -2036,9 +2032,18 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
                 sink.add(b, a, apex);
         }
     }
-    stats.rings = rings.size();
+    return apex_node;
+}
 
-    // 7. Output arrays.
+// 7. Output arrays: positions, and the attributes of every vertex's node.
+void fill_output_arrays(Mesh& mesh, const std::vector<dvec3>& vertices, const Skeleton& skeleton,
+                        const CleanedTree& tree, const TreeRings& tree_rings,
+                        const std::vector<BuiltPatch>& patches, std::size_t ring_vertices,
+                        const std::vector<std::int32_t>& apex_node) {
+    const std::vector<double>& radius = tree.radius;
+    const std::vector<double>& distance = tree.distance;
+    const std::vector<Ring>& rings = tree_rings.rings;
+    const std::vector<Knot>& knots = tree_rings.knots;
     const std::size_t vertex_total = vertices.size();
     mesh.positions.resize(vertex_total * 3);
     mesh.radius.resize(vertex_total);
@@ -2061,7 +2066,6 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     for (const Ring& ring : rings)
         for (std::int32_t j = 0; j < ring.count; ++j)
             set_attributes(static_cast<std::size_t>(ring.first_vertex + j), ring.node);
-    const std::size_t surface_vertices = ring_vertices; // rings + patch interiors, not apexes
     for (const BuiltPatch& built : patches)
         for (std::size_t v = 0; v < built.patch.interior.size(); ++v) {
             NodeId node = rings[static_cast<std::size_t>(knots[built.knot].parent_ring)].node;
@@ -2072,62 +2076,109 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
         }
     for (std::size_t a = 0; a < apex_node.size(); ++a)
         set_attributes(ring_vertices + a, apex_node[a]);
+}
 
-    // 8. Fidelity: signed distance of every surface vertex to the union of the branch cones near
-    //    its node (its own segment, its parent's, its siblings' and its children's).
-    {
-        constexpr std::int32_t fidelity_children = 48;
-        auto signed_distance = [&](const dvec3& p, std::size_t end) {
-            const auto start = static_cast<std::size_t>(kept_parent[end]);
-            const dvec3 a = skeleton.position[start], b = skeleton.position[end];
-            const dvec3 ab = b - a;
-            const double u = std::clamp(glm::dot(p - a, ab) / glm::dot(ab, ab), 0.0, 1.0);
-            const double r = radius[start] + u * (radius[end] - radius[start]);
-            return glm::distance(p, a + u * ab) - r;
-        };
-        // The largest distances outside and inside over vertices [first, last).
-        auto extremes = [&](std::size_t first, std::size_t last) {
-            std::pair<double, double> out{0.0, 0.0};
-            for (std::size_t v = first; v < last; ++v) {
-                const auto n = static_cast<std::size_t>(mesh.node[v]);
-                double best = std::numeric_limits<double>::infinity();
-                double scale = radius[n]; // the thickest branch considered: the local size
-                auto consider = [&](std::size_t end) {
-                    best = std::min(best, signed_distance(vertices[v], end));
-                    scale = std::max(scale, radius[end]);
-                };
-                // At most the first few dozen children of a node: a fan of thousands of branches
-                // would make this pass quadratic for a figure that only samples the surface.
-                auto consider_children = [&](std::size_t of) {
-                    const std::int32_t end =
-                        std::min(child_total[of + 1], child_total[of] + fidelity_children);
-                    for (std::int32_t c = child_total[of]; c < end; ++c)
-                        consider(static_cast<std::size_t>(children[static_cast<std::size_t>(c)]));
-                };
-                consider_children(n);
-                if (options.refine) {
-                    for (const NodeId tip : wrapped_tips_of[n]) // the knot's hull spans them
-                        consider(static_cast<std::size_t>(tip));
-                    if (is_wrapped_tip[n]) consider(n);
-                }
-                if (kept_parent[n] != no_node) {
-                    const auto up = static_cast<std::size_t>(kept_parent[n]);
-                    consider(n);
-                    consider_children(up); // its siblings
-                    if (kept_parent[up] != no_node) consider(up);
-                }
-                if (!std::isfinite(best)) continue;
-                out.first = std::max(out.first, best / scale);
-                out.second = std::max(out.second, -best / scale);
+// 8. Fidelity: signed distance of every surface vertex to the union of the branch cones near
+//    its node (its own segment, its parent's, its siblings' and its children's).
+void measure_fidelity(const Mesh& mesh, const std::vector<dvec3>& vertices,
+                      std::size_t surface_vertices, const Skeleton& skeleton,
+                      const CleanedTree& tree, const MeshOptions& options, MeshStats& stats) {
+    const std::vector<NodeId>& kept_parent = tree.kept_parent;
+    const std::vector<double>& radius = tree.radius;
+    const std::vector<std::int32_t>& child_total = tree.child_total;
+    const std::vector<NodeId>& children = tree.children;
+    const std::vector<std::vector<NodeId>>& wrapped_tips_of = tree.wrapped_tips_of;
+    const std::vector<char>& is_wrapped_tip = tree.is_wrapped_tip;
+    constexpr std::int32_t fidelity_children = 48;
+    auto signed_distance = [&](const dvec3& p, std::size_t end) {
+        const auto start = static_cast<std::size_t>(kept_parent[end]);
+        const dvec3 a = skeleton.position[start], b = skeleton.position[end];
+        const dvec3 ab = b - a;
+        const double u = std::clamp(glm::dot(p - a, ab) / glm::dot(ab, ab), 0.0, 1.0);
+        const double r = radius[start] + u * (radius[end] - radius[start]);
+        return glm::distance(p, a + u * ab) - r;
+    };
+    // The largest distances outside and inside over vertices [first, last).
+    auto extremes = [&](std::size_t first, std::size_t last) {
+        std::pair<double, double> out{0.0, 0.0};
+        for (std::size_t v = first; v < last; ++v) {
+            const auto n = static_cast<std::size_t>(mesh.node[v]);
+            double best = std::numeric_limits<double>::infinity();
+            double scale = radius[n]; // the thickest branch considered: the local size
+            auto consider = [&](std::size_t end) {
+                best = std::min(best, signed_distance(vertices[v], end));
+                scale = std::max(scale, radius[end]);
+            };
+            // At most the first few dozen children of a node: a fan of thousands of branches
+            // would make this pass quadratic for a figure that only samples the surface.
+            auto consider_children = [&](std::size_t of) {
+                const std::int32_t end =
+                    std::min(child_total[of + 1], child_total[of] + fidelity_children);
+                for (std::int32_t c = child_total[of]; c < end; ++c)
+                    consider(static_cast<std::size_t>(children[static_cast<std::size_t>(c)]));
+            };
+            consider_children(n);
+            if (options.refine) {
+                for (const NodeId tip : wrapped_tips_of[n]) // the knot's hull spans them
+                    consider(static_cast<std::size_t>(tip));
+                if (is_wrapped_tip[n]) consider(n);
             }
-            return out;
-        };
-        const auto [a, b] =
-            mesh_detail::in_two_halves(surface_vertices, options.threads, 50000, extremes);
-        const double outside = std::max(a.first, b.first), inside = std::max(a.second, b.second);
-        stats.fidelity_outside = outside;
-        stats.fidelity_inside = inside;
-    }
+            if (kept_parent[n] != no_node) {
+                const auto up = static_cast<std::size_t>(kept_parent[n]);
+                consider(n);
+                consider_children(up); // its siblings
+                if (kept_parent[up] != no_node) consider(up);
+            }
+            if (!std::isfinite(best)) continue;
+            out.first = std::max(out.first, best / scale);
+            out.second = std::max(out.second, -best / scale);
+        }
+        return out;
+    };
+    const auto [a, b] =
+        mesh_detail::in_two_halves(surface_vertices, options.threads, 50000, extremes);
+    const double outside = std::max(a.first, b.first), inside = std::max(a.second, b.second);
+    stats.fidelity_outside = outside;
+    stats.fidelity_inside = inside;
+}
+
+Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
+    MeshStats stats;
+    const InputScale scale = validate_and_scale(skeleton, options);
+    check_segment_triangles(skeleton, scale, options);
+    CleanedTree tree = merge_short_segments(skeleton, scale, stats);
+    if (options.refine) clean_up_for_refinement(tree, skeleton, scale.merge_length, stats);
+    index_children(tree);
+    order_parents_first(tree, options);
+    find_pieces(tree);
+    TreeRings tree_rings = build_rings(skeleton, tree, options, stats);
+    set_contour_planes(tree_rings.rings);
+    count_ring_vertices(tree_rings.rings, tree, options);
+    collect_knots(tree_rings, tree, options, stats);
+    RefinedKnots refined_knots = refine_knots(skeleton, tree, tree_rings, options, stats);
+    apply_crossing_rule(tree_rings.rings, tree_rings.bands, scale.radius_floor, stats);
+    CompositePlans plans = plan_composite_contours(tree_rings, refined_knots, options);
+    // 5a. Long bands get extra rings (the contract's 1 degree floor holds for both methods).
+    split_long_bands(tree_rings.rings, tree_rings.bands);
+    std::vector<dvec3> vertices = place_vertices(tree_rings.rings, refined_knots.patches, options);
+
+    // 6. Size check, then triangles.
+    const std::uint64_t triangle_total =
+        check_mesh_size(tree_rings, refined_knots, plans, vertices, options);
+
+    Mesh mesh;
+    mesh.triangles.reserve(static_cast<std::size_t>(triangle_total) * 3);
+    TriangleSink sink(mesh.triangles);
+    stitch_bands(tree_rings.rings, tree_rings.bands, sink);
+    stitch_composite_knots(tree_rings, plans, vertices, options, mesh, sink);
+    add_patch_triangles(tree_rings, refined_knots.patches, sink);
+    const std::size_t ring_vertices = vertices.size();
+    const std::vector<std::int32_t> apex_node = add_caps(tree_rings.rings, vertices, sink, stats);
+    stats.rings = tree_rings.rings.size();
+    fill_output_arrays(mesh, vertices, skeleton, tree, tree_rings, refined_knots.patches,
+                       ring_vertices, apex_node);
+    const std::size_t surface_vertices = ring_vertices; // rings + patch interiors, not apexes
+    measure_fidelity(mesh, vertices, surface_vertices, skeleton, tree, options, stats);
 
     if (stats_out != nullptr) *stats_out = stats;
     return mesh;

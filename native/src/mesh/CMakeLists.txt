@@ -5,5 +5,5 @@ target_sources(ramus_core PRIVATE
   collisions.cpp
   writers.cpp
 )
-target_sources(ramus_core PRIVATE knot_build.cpp knot_check.cpp knot_flip.cpp knot_hull.cpp knot_remesh.cpp
+target_sources(ramus_core PRIVATE knot_build.cpp knot_check.cpp knot_hull.cpp knot_remesh.cpp
   knot_sweep.cpp)

@@ -32,7 +32,7 @@ namespace {
 
 using glm::dvec3;
 
-constexpr double two_pi = 6.283185307179586476925;
+using knot::two_pi;
 
 // A bend sharper than this (120 degrees) is split by an extra ring: a single bisector contour
 // would be an ellipse more than twice as long as wide and its band could not avoid folding.
@@ -177,14 +177,10 @@ private:
 
 // Does any of the triangles have an angle under the contract's floor?
 bool any_below_floor(const std::vector<dvec3>& vertices, std::span<const std::int32_t> triangles) {
-    const double tan_floor = std::tan(knot::angle_floor);
-    auto at = [&](std::int32_t v) -> const dvec3& { return vertices[static_cast<std::size_t>(v)]; };
-    for (std::size_t t = 0; t < triangles.size(); t += 3)
-        if (mesh_detail::smallest_corner(at(triangles[t]), at(triangles[t + 1]),
-                                         at(triangles[t + 2]))
-                .below(tan_floor))
-            return true;
-    return false;
+    return mesh_detail::any_corner_below(
+        triangles.size() / 3, std::tan(knot::angle_floor), [&](std::size_t t, std::size_t c) {
+            return vertices[static_cast<std::size_t>(triangles[3 * t + c])];
+        });
 }
 
 // A band between two rings whose frames are aligned (same ruling angle 0): both rings are walked

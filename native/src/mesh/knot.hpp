@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <numbers>
 #include <span>
 #include <vector>
 
@@ -54,6 +55,8 @@ enum class KnotKind : std::uint8_t {
     hull,  // clearance rings joined by their convex hull
 };
 const char* to_string(KnotKind kind);
+
+inline constexpr double pi = std::numbers::pi, two_pi = 2.0 * std::numbers::pi;
 
 // The quality contract's floor on triangle angles (1 degree, in radians): patches under it get the
 // flips and the refinement.
@@ -118,6 +121,13 @@ struct PatchNumbering {
         return v.ring == VertexRef::interior_ring
                    ? interior_first + v.index
                    : ring_first[static_cast<std::size_t>(v.ring)] + v.index;
+    }
+    VertexRef ref(std::int32_t id) const {
+        if (id >= interior_first) return VertexRef{VertexRef::interior_ring, id - interior_first};
+        std::size_t b = 0;
+        while (b + 1 < ring_first.size() && ring_first[b + 1] <= id)
+            ++b;
+        return VertexRef{static_cast<std::int32_t>(b), id - ring_first[b]};
     }
 };
 

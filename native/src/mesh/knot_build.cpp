@@ -13,7 +13,7 @@ namespace ramus::knot {
 
 dvec3 ring_vertex(const dvec3& centre, const dvec3& axis, const dvec3& e1, const dvec3& e2,
                   double radius, double offset, int k, int n) {
-    const double phi = 6.283185307179586476925 * static_cast<double>(k) / static_cast<double>(n);
+    const double phi = two_pi * static_cast<double>(k) / static_cast<double>(n);
     return centre + offset * axis + radius * (std::cos(phi) * e1 + std::sin(phi) * e2);
 }
 

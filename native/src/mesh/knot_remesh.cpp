@@ -1,10 +1,22 @@
-// Triangle quality of a knot patch, second stage: where the flips (knot_flip.cpp) leave an angle
-// under the contract's 1 degree, the patch is refined with new interior vertices. Long interior
-// edges are split at their midpoints against a size that grows away from the rings (so a thin
-// ring far from a fat one is graded, not meshed at its own edge length everywhere), and the new
-// vertices are relaxed along the surface with flips in between. Ring vertices never move (the
-// tubes share them); free points (wrapped tips) never move either. The result is kept only when
-// its smallest angle is better and the local self-intersection check still passes.
+// Triangle quality of a knot patch (the quality contract's 1 degree floor), in two stages behind
+// one gate (patch_has_angle_below: most patches never get past it).
+//
+// First, edge flips that raise the smaller of the two triangles' minimum angles (a Delaunay-like
+// pass restricted to nearly flat pairs, so the shape stays), kept only when the patch still passes
+// the local self-intersection check. Why flips first: the worst angles of both constructions are
+// combinatorial. The hull joins a short ring edge to a far ring vertex where a nearer one exists
+// on the same nearly flat side, and the sweep's angular stitching fans a crossing vertex to
+// samples next to it. Moving no vertex keeps every ring vertex shared bit for bit with the tubes
+// and keeps the fidelity figures as they were; the flips only choose better diagonals. The same
+// flip pass serves the direct method's knot stitches (flip_to_raise_angles).
+//
+// Second, where the flips leave an angle under the floor, the patch is refined with new interior
+// vertices. Long interior edges are split at their midpoints against a size that grows away from
+// the rings (so a thin ring far from a fat one is graded, not meshed at its own edge length
+// everywhere), and the new vertices are relaxed along the surface with flips in between. Ring
+// vertices never move (the tubes share them); free points (wrapped tips) never move either. The
+// result is kept only when its smallest angle is better and the local self-intersection check
+// still passes.
 //
 // Why new vertices: the worst slivers of hull knots join a short ring edge to a vertex of a far
 // ring. The angle there is fixed by the two rings' geometry for any triangulation of the same
@@ -27,7 +39,6 @@ namespace {
 
 using mesh_detail::smallest_angle;
 
-constexpr double pi = 3.14159265358979323846;
 // A split edge is longer than this many times the size at its midpoint; the size grows by this
 // much per unit of distance from the nearest ring.
 constexpr double split_ratio = 4.0 / 3.0;
@@ -253,53 +264,41 @@ void relax(Work& w, const Surface& surface, std::vector<std::int32_t>& hint, int
 // free points (wrapped tips), which never move.
 struct PatchWork {
     Work w;
-    std::vector<std::int32_t> ring_first;
-    std::int32_t first_interior = 0;
+    PatchNumbering numbering;
 
     PatchWork(const dvec3& centre, std::span<const KnotBranch> branches, const KnotPatch& patch,
               bool move_built)
-        : ring_first(branches.size()) {
-        for (std::size_t b = 0; b < branches.size(); ++b) {
-            ring_first[b] = static_cast<std::int32_t>(w.p.size());
-            for (int k = 0; k < branches[b].vertices; ++k) {
-                w.p.push_back(
-                    patch_vertex(centre, branches, patch, {static_cast<std::int32_t>(b), k}));
-                w.fixed.push_back(1);
-            }
-        }
-        first_interior = static_cast<std::int32_t>(w.p.size());
-        for (std::size_t i = 0; i < patch.interior.size(); ++i) {
-            w.p.push_back(patch.interior[i]);
+        : numbering(patch_positions(centre, branches, patch, w.p)) {
+        w.fixed.assign(static_cast<std::size_t>(numbering.interior_first), 1);
+        for (std::size_t i = 0; i < patch.interior.size(); ++i)
             w.fixed.push_back(!move_built ||
                               (i < patch.interior_point.size() && patch.interior_point[i] >= 0));
-        }
         for (const auto& t : patch.triangles)
-            w.faces.push_back({id_of(t[0]), id_of(t[1]), id_of(t[2])});
-    }
-    std::int32_t id_of(VertexRef v) const {
-        return v.ring == VertexRef::interior_ring
-                   ? first_interior + v.index
-                   : ring_first[static_cast<std::size_t>(v.ring)] + v.index;
-    }
-    VertexRef ref_of(std::int32_t id) const {
-        if (id >= first_interior) return VertexRef{VertexRef::interior_ring, id - first_interior};
-        std::size_t b = 0;
-        while (b + 1 < ring_first.size() && ring_first[b + 1] <= id)
-            ++b;
-        return VertexRef{static_cast<std::int32_t>(b), id - ring_first[b]};
+            w.faces.push_back({numbering.id(t[0]), numbering.id(t[1]), numbering.id(t[2])});
     }
     // `patch` with this work's interior vertices and faces.
     KnotPatch to_patch(const KnotPatch& patch) const {
         KnotPatch out = patch;
-        out.interior.assign(w.p.begin() + first_interior, w.p.end());
+        out.interior.assign(w.p.begin() + numbering.interior_first, w.p.end());
         out.triangles.clear();
         for (const Face& f : w.faces)
-            out.triangles.push_back({ref_of(f[0]), ref_of(f[1]), ref_of(f[2])});
+            out.triangles.push_back(
+                {numbering.ref(f[0]), numbering.ref(f[1]), numbering.ref(f[2])});
         return out;
     }
 };
 
 } // namespace
+
+bool patch_has_angle_below(const dvec3& centre, std::span<const KnotBranch> branches,
+                           const KnotPatch& patch, double limit) {
+    thread_local std::vector<dvec3> positions;
+    const PatchNumbering numbering = patch_positions(centre, branches, patch, positions);
+    return mesh_detail::any_corner_below(
+        patch.triangles.size(), std::tan(limit), [&](std::size_t t, std::size_t c) {
+            return positions[static_cast<std::size_t>(numbering.id(patch.triangles[t][c]))];
+        });
+}
 
 bool improve_patch_angles(const dvec3& centre, std::span<const KnotBranch> branches,
                           KnotPatch& patch) {

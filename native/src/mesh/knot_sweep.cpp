@@ -25,8 +25,10 @@ namespace ramus::knot {
 
 namespace {
 
-constexpr double two_pi = 6.283185307179586476925;
-constexpr double pi = 3.14159265358979323846;
+// Levels are never closer than this (tan 1.5 degrees) times the longest slice edge, and a band is
+// halved while an outline edge is shorter than it times the spacing: a band triangle's angle
+// across the levels is about that ratio (see build_sweep_knot and graded_band).
+const double tan_ungradable = std::tan(1.5 * pi / 180.0);
 
 struct Child {
     dvec3 d, e1, e2;
@@ -131,13 +133,14 @@ std::pair<double, double> slice_edge_range(const Child (&children)[2]) {
 
 class SweepBuilder {
 public:
+    // `shortest_edge`: of the children's slice polygons (slice_edge_range).
     SweepBuilder(std::span<const KnotBranch> branches, const dvec3& s, const Child (&children)[2],
-                 KnotPatch& out)
-        : branches_(branches), s_(s), children_(children), out_(out) {
+                 double shortest_edge, KnotPatch& out)
+        : branches_(branches), s_(s), shortest_edge_(shortest_edge), children_(children),
+          out_(out) {
         axis_x_ =
             glm::normalize(glm::cross(s, std::abs(s.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0)));
         axis_y_ = glm::cross(s, axis_x_);
-        shortest_edge_ = slice_edge_range(children).first;
     }
 
     VertexRef interior(const dvec3& p) {
@@ -397,7 +400,7 @@ public:
         const double spacing = upper.height - lower.height;
         if (depth > 0 && !std::isnan(lower.height) && 0.5 * spacing >= closest_spacing &&
             std::min(shortest_outline_edge(lower), shortest_outline_edge(upper)) <
-                tan_ungradable_ * spacing) {
+                tan_ungradable * spacing) {
             Level middle;
             if (merged_level(lower.height + 0.5 * spacing, drop_fraction, false, middle)) {
                 ++extra_levels_;
@@ -571,7 +574,6 @@ private:
     std::span<const KnotBranch> branches_;
     dvec3 s_, axis_x_, axis_y_;
     double shortest_edge_ = 0.0;
-    const double tan_ungradable_ = std::tan(1.5 * pi / 180.0);
     int extra_levels_ = 0;
     const Child (&children_)[2];
     KnotPatch& out_;
@@ -621,7 +623,8 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
     // levels along a wide slice is split into triangles whose smallest angle is about the spacing
     // over that edge (a thin child next to a fat one would otherwise space them by its own
     // radius).
-    const double closest_spacing = std::tan(1.5 * pi / 180.0) * slice_edge_range(children).second;
+    const auto [shortest_edge, longest_edge] = slice_edge_range(children);
+    const double closest_spacing = tan_ungradable * longest_edge;
     const double most_levels = std::min(static_cast<double>(std::max(1, options.max_levels)),
                                         std::max(1.0, std::floor(top_wanted / closest_spacing)));
     const int steps =
@@ -647,7 +650,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         patch.ring_offset[static_cast<std::size_t>(i + 1)] = t;
     }
 
-    SweepBuilder sweep(branches, s, children, patch);
+    SweepBuilder sweep(branches, s, children, shortest_edge, patch);
     constexpr double drop_fraction = 0.25;
     constexpr int max_band_halvings = 3;
     // The parent ring as the lowest contour (counter-clockwise about s: decreasing k).

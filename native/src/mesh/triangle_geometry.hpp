@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 namespace ramus::mesh_detail {
 
@@ -27,6 +28,15 @@ inline SmallestCorner smallest_corner(const glm::dvec3& a, const glm::dvec3& b,
     const int k = l0 <= l1 && l0 <= l2 ? 0 : (l1 <= l2 ? 1 : 2);
     const glm::dvec3 u = p[(k + 1) % 3] - p[k], v = p[(k + 2) % 3] - p[k];
     return {glm::length(glm::cross(u, v)), glm::dot(u, v)};
+}
+
+// Does any of `count` triangles have an angle whose tangent is under tan_limit? corner(t, c)
+// gives corner c of triangle t (the callers keep their own vertex layouts).
+template <typename Corner>
+bool any_corner_below(std::size_t count, double tan_limit, Corner corner) {
+    for (std::size_t t = 0; t < count; ++t)
+        if (smallest_corner(corner(t, 0), corner(t, 1), corner(t, 2)).below(tan_limit)) return true;
+    return false;
 }
 
 // The smallest angle of the triangle, in radians.

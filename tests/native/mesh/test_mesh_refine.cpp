@@ -655,6 +655,40 @@ TEST(MeshRefine, ThreadCountDoesNotChangeTheMesh) {
     }
 }
 
+// The passes that run in two halves on large meshes (ring placement, the fidelity figures, the
+// quality figures: mesh/two_halves.hpp) give the same mesh and the same figures on one thread and
+// two. The tree is large enough for every one of them to split (the test says so), and refined
+// and direct both.
+TEST(MeshRefine, TwoHalfPassesGiveTheSameMeshAndFigures) {
+    GrowOptions grow_options;
+    grow_options.derive.steps = 14;
+    grow_options.width_scale = 0.01;
+    grow_options.refine = false;
+    const Skeleton skeleton = grow(species_grammar("abop_2_6a.l"), grow_options).skeleton;
+    for (const bool refine : {false, true}) {
+        MeshOptions options;
+        options.refine = refine;
+        options.threads = 1;
+        MeshStats one_stats, two_stats;
+        const Mesh one = mesh_direct(skeleton, options, &one_stats);
+        options.threads = 2;
+        const Mesh two = mesh_direct(skeleton, options, &two_stats);
+        // The sizes above which the halves split (two_halves.hpp's callers).
+        ASSERT_GE(one_stats.rings, 8192u) << refine;
+        ASSERT_GE(one.vertex_count(), 50000u) << refine;
+        ASSERT_GE(one.triangle_count(), 100000u) << refine;
+        EXPECT_EQ(one.positions, two.positions) << refine;
+        EXPECT_EQ(one.triangles, two.triangles) << refine;
+        EXPECT_EQ(one_stats.fidelity_outside, two_stats.fidelity_outside) << refine;
+        EXPECT_EQ(one_stats.fidelity_inside, two_stats.fidelity_inside) << refine;
+        EXPECT_GT(one_stats.fidelity_inside, 0.0) << refine; // the figure was measured
+        const MeshQuality q1 = mesh_quality(one, 1), q2 = mesh_quality(one, 2);
+        EXPECT_EQ(q1.min_angle_deg, q2.min_angle_deg) << refine;
+        EXPECT_EQ(q1.share_under_10_deg, q2.share_under_10_deg) << refine;
+        EXPECT_EQ(q1.degenerate, q2.degenerate) << refine;
+    }
+}
+
 // Cancelling while the patch threads run: grow() throws CancelledError on the calling thread (the
 // workers stop taking knots; nothing is left running or half-written).
 TEST(MeshRefine, CancelWhileBuildingPatches) {

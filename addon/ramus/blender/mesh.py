@@ -20,12 +20,17 @@ def _set_attribute(mesh, name, kind, domain, values):
     attr.data.foreach_set(key, values)
 
 
+def _int_code(item_type, name):
+    """The array typecode Blender's foreach_set copies in one pass for this int property: 'I' for
+    an UNSIGNED one (the corner, edge and polygon indices on 3.4), else 'i'."""
+    return 'I' if item_type.bl_rna.properties[name].subtype == 'UNSIGNED' else 'i'
+
+
 def foreach_set_ints(collection, item_type, name, values):
     """foreach_set of an int property with `values` (array 'i' or 'I', non-negative) in the
     property's own signedness: Blender copies a buffer in one pass only when its format matches
-    ('I' for an UNSIGNED property, as the corner, edge and polygon indices are on 3.4) and goes
-    item by item otherwise, five times slower (docs/benchmarks.md, "Into Blender")."""
-    code = 'I' if item_type.bl_rna.properties[name].subtype == 'UNSIGNED' else 'i'
+    and goes item by item otherwise, five times slower (docs/benchmarks.md, "Into Blender")."""
+    code = _int_code(item_type, name)
     if values.typecode != code:
         converted = array(code)
         converted.frombytes(memoryview(values).cast('B'))  # same bits: the indices are >= 0
@@ -59,10 +64,12 @@ def fill_mesh(mesh, tree, smooth=True):
     # The core's corner_starts (grow(edges=True)) spare a Python range over every triangle.
     starts = tree.get("corner_starts")
     polygon = bpy.types.MeshPolygon
-    foreach_set_ints(mesh.polygons, polygon, "loop_start",
-                      starts if starts is not None else array('i', range(0, 3 * t, 3)))
+    if starts is None:
+        starts = array(_int_code(polygon, "loop_start"), range(0, 3 * t, 3))
+    foreach_set_ints(mesh.polygons, polygon, "loop_start", starts)
     if not polygon.bl_rna.properties["loop_total"].is_readonly:
-        foreach_set_ints(mesh.polygons, polygon, "loop_total", array('i', [3]) * t)
+        foreach_set_ints(mesh.polygons, polygon, "loop_total",
+                         array(_int_code(polygon, "loop_total"), [3]) * t)
     mesh.update(calc_edges=not edges)
     if hasattr(mesh, "shade_smooth"):  # 4.1+
         mesh.shade_smooth() if smooth else mesh.shade_flat()

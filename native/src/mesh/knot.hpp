@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <numbers>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace ramus::knot {
@@ -144,10 +145,46 @@ PatchNumbering patch_positions(const dvec3& centre, std::span<const KnotBranch> 
 bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
                            const KnotPatch& patch, bool certify_vertex_stars = true);
 
+// The local check on patch triangles [first, end) alone (no tube bands): pairs among them.
+bool patch_triangles_self_intersect(const dvec3& centre, std::span<const KnotBranch> branches,
+                                    const KnotPatch& patch, std::size_t first, std::size_t end);
+
+// What a sweep's construction proves of its own patch (docs/algorithm.md, "Sweeps proven by
+// construction"). Every band lies in its own slab between two planes across the parent's axis,
+// and the children's ruled bands and tubes lie on prisms that are disjoint above the split, so
+// when the levels are simple, the bridge clears both slices and the prisms are apart
+// (`slabs_proven`), two triangles of different bands meet only in what they share. Within a band
+// between two levels, a test of two turns per triangle proves most bands embedded on their own;
+// the others, and always the split band, are listed in `unproven` (triangle ranges) for the
+// local check.
+struct SweepProof {
+    bool slabs_proven = false;
+    std::vector<std::pair<std::int32_t, std::int32_t>> unproven;
+};
+
+// The proof's test of one band between two parallel levels (planes across `s`): triangles
+// (A_i, A_i+1, B_j) with their apex on the upper level (apex_above[t] != 0) or (A_i, B_j+1, B_j)
+// with it on the lower, both levels counter-clockwise about s, indexing `position`. `embedded`
+// when every section of the band stays star-shaped about the point moving from one kernel to the
+// other (then no two of its triangles meet other than in what they share); `level_not_star_shaped`
+// when a level edge does not turn counter-clockwise about its own level's kernel.
+enum class BandProof : std::uint8_t { embedded, unproven, level_not_star_shaped };
+BandProof prove_band(std::span<const dvec3> position,
+                     std::span<const std::array<std::int32_t, 3>> triangles,
+                     std::span<const char> apex_above, const dvec3& lower_kernel,
+                     const dvec3& upper_kernel, const dvec3& s);
+
+// The local check a sweep needs: pairs within each unproven band when the slabs are proven,
+// every pair (patch_self_intersects) otherwise.
+bool sweep_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
+                           const KnotPatch& patch, const SweepProof& proof);
+
 // The constructions on their own (no fallback). They return false when they cannot build a patch
 // within the branches' max_offset at radius scale 1 or when their own consistency checks fail.
+// The sweep fills `proof` when given.
 bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
-                      const KnotOptions& options, double radius_scale, KnotPatch& out);
+                      const KnotOptions& options, double radius_scale, KnotPatch& out,
+                      SweepProof* proof = nullptr);
 bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                      const KnotOptions& options, double radius_scale, KnotPatch& out,
                      std::span<const dvec3> free_points = {});

@@ -6,13 +6,49 @@
 
 #include <glm/geometric.hpp>
 
+#include <array>
 #include <cmath>
+#include <mutex>
 #include <stdexcept>
+#include <vector>
 
 namespace ramus::knot {
 
+namespace {
+
+// cos and sin of 2 pi k / n, computed by the very expressions ring_vertex would use, for the ring
+// sizes of ordinary resolutions, each size's row on its first use: a tree places its rings many
+// times over (patches, their checks, tubes), and the sine and cosine were most of a ring vertex's
+// cost.
+constexpr int tabled_ring_sizes = 64;
+class UnitCircles {
+public:
+    const std::array<double, 2>& at(int k, int n) {
+        const auto row = static_cast<std::size_t>(n);
+        std::call_once(filled_[row], [&] {
+            rows_[row].resize(row);
+            for (int i = 0; i < n; ++i) {
+                const double phi = two_pi * static_cast<double>(i) / static_cast<double>(n);
+                rows_[row][static_cast<std::size_t>(i)] = {std::cos(phi), std::sin(phi)};
+            }
+        });
+        return rows_[row][static_cast<std::size_t>(k)];
+    }
+
+private:
+    std::array<std::once_flag, tabled_ring_sizes + 1> filled_;
+    std::array<std::vector<std::array<double, 2>>, tabled_ring_sizes + 1> rows_;
+};
+UnitCircles unit_circles;
+
+} // namespace
+
 dvec3 ring_vertex(const dvec3& centre, const dvec3& axis, const dvec3& e1, const dvec3& e2,
                   double radius, double offset, int k, int n) {
+    if (n > 0 && n <= tabled_ring_sizes && k >= 0 && k < n) {
+        const auto& [c, s] = unit_circles.at(k, n);
+        return centre + offset * axis + radius * (c * e1 + s * e2);
+    }
     const double phi = two_pi * static_cast<double>(k) / static_cast<double>(n);
     return centre + offset * axis + radius * (std::cos(phi) * e1 + std::sin(phi) * e2);
 }
@@ -103,8 +139,9 @@ KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
         throw std::runtime_error("build_knot: the wrapped points do not fit");
     }
     if (options.allow_sweep) {
-        if (build_sweep_knot(centre, branches, options, 1.0, patch) &&
-            (!options.self_check || !patch_self_intersects(centre, branches, patch)))
+        SweepProof proof;
+        if (build_sweep_knot(centre, branches, options, 1.0, patch, &proof) &&
+            (!options.self_check || !sweep_self_intersects(centre, branches, patch, proof)))
             return patch;
         patch = KnotPatch{};
         patch.fell_back = true;

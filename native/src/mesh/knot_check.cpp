@@ -415,52 +415,27 @@ std::span<const char> certify_stars(std::span<const Triangle> triangles, std::in
     return certified;
 }
 
-} // namespace
-
-bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
-                           const KnotPatch& patch, bool certify_vertex_stars) {
-    // Vertex ids: the patch's own numbering (rings, then interior), then the outer rings of the
-    // tube bands; every position is computed once.
+CheckScratch& check_scratch() {
     thread_local CheckScratch scratch;
-    std::vector<dvec3>& point = scratch.point;
-    const PatchNumbering numbering = patch_positions(centre, branches, patch, point);
-    std::vector<std::int64_t>& outer_first = scratch.outer_first;
-    outer_first.resize(branches.size());
-    for (std::size_t b = 0; b < branches.size(); ++b) {
-        outer_first[b] = static_cast<std::int64_t>(point.size());
-        const double t1 = patch.ring_offset[b] + branches[b].radius * patch.radius_scale;
-        for (int k = 0; k < branches[b].vertices; ++k)
-            point.push_back(ring_vertex(centre, branches[b], t1, patch.radius_scale, k));
-    }
-    const auto next = static_cast<std::int64_t>(point.size());
-    auto id_of = [&](VertexRef v) { return static_cast<std::int64_t>(numbering.id(v)); };
-    auto ring_first = [&](std::size_t b) {
-        return static_cast<std::int64_t>(numbering.ring_first[b]);
-    };
-    std::vector<Triangle>& triangles = scratch.triangles;
-    triangles.clear();
-    std::size_t band_triangles = 0;
-    for (const KnotBranch& branch : branches)
-        band_triangles += 2 * static_cast<std::size_t>(branch.vertices);
-    triangles.reserve(patch.triangles.size() + band_triangles);
-    auto add = [&](std::int64_t ia, std::int64_t ib, std::int64_t ic) {
-        triangles.push_back(make_triangle(point[static_cast<std::size_t>(ia)],
-                                          point[static_cast<std::size_t>(ib)],
-                                          point[static_cast<std::size_t>(ic)], ia, ib, ic));
-    };
-    for (const auto& f : patch.triangles)
-        add(id_of(f[0]), id_of(f[1]), id_of(f[2]));
-    // The first band of every tube, one radius long.
-    for (std::size_t b = 0; b < branches.size(); ++b) {
-        const int n = branches[b].vertices;
-        for (int k = 0; k < n; ++k) {
-            const int k1 = (k + 1) % n;
-            add(ring_first(b) + k, ring_first(b) + k1, outer_first[b] + k);
-            add(outer_first[b] + k, ring_first(b) + k1, outer_first[b] + k1);
-        }
-    }
-    const std::span<const char> star_is_fan =
-        certify_vertex_stars ? certify_stars(triangles, next, scratch) : std::span<const char>{};
+    return scratch;
+}
+
+// Appends the triangle of points ia, ib, ic (ids into scratch.point).
+void add_triangle(CheckScratch& scratch, std::int64_t ia, std::int64_t ib, std::int64_t ic) {
+    const std::vector<dvec3>& point = scratch.point;
+    scratch.triangles.push_back(make_triangle(point[static_cast<std::size_t>(ia)],
+                                              point[static_cast<std::size_t>(ib)],
+                                              point[static_cast<std::size_t>(ic)], ia, ib, ic));
+}
+
+// Every pair among scratch.triangles (vertex ids below `vertex_count`), sweep and prune on their
+// boxes; true at the first pair that intersects.
+bool any_pair_intersects(CheckScratch& scratch, std::int64_t vertex_count,
+                         bool certify_vertex_stars) {
+    const std::vector<Triangle>& triangles = scratch.triangles;
+    const std::span<const char> star_is_fan = certify_vertex_stars
+                                                  ? certify_stars(triangles, vertex_count, scratch)
+                                                  : std::span<const char>{};
     double scale = 0.0;
     for (const Triangle& t : triangles)
         scale = std::max({scale, glm::length(t.hi - t.lo)});
@@ -498,6 +473,74 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
                                 star_is_fan))
                 return true;
         }
+    }
+    return false;
+}
+
+} // namespace
+
+bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
+                           const KnotPatch& patch, bool certify_vertex_stars) {
+    // Vertex ids: the patch's own numbering (rings, then interior), then the outer rings of the
+    // tube bands; every position is computed once.
+    CheckScratch& scratch = check_scratch();
+    std::vector<dvec3>& point = scratch.point;
+    const PatchNumbering numbering = patch_positions(centre, branches, patch, point);
+    std::vector<std::int64_t>& outer_first = scratch.outer_first;
+    outer_first.resize(branches.size());
+    for (std::size_t b = 0; b < branches.size(); ++b) {
+        outer_first[b] = static_cast<std::int64_t>(point.size());
+        const double t1 = patch.ring_offset[b] + branches[b].radius * patch.radius_scale;
+        for (int k = 0; k < branches[b].vertices; ++k)
+            point.push_back(ring_vertex(centre, branches[b], t1, patch.radius_scale, k));
+    }
+    const auto next = static_cast<std::int64_t>(point.size());
+    auto id_of = [&](VertexRef v) { return static_cast<std::int64_t>(numbering.id(v)); };
+    auto ring_first = [&](std::size_t b) {
+        return static_cast<std::int64_t>(numbering.ring_first[b]);
+    };
+    std::vector<Triangle>& triangles = scratch.triangles;
+    triangles.clear();
+    std::size_t band_triangles = 0;
+    for (const KnotBranch& branch : branches)
+        band_triangles += 2 * static_cast<std::size_t>(branch.vertices);
+    triangles.reserve(patch.triangles.size() + band_triangles);
+    auto add = [&](std::int64_t ia, std::int64_t ib, std::int64_t ic) {
+        add_triangle(scratch, ia, ib, ic);
+    };
+    for (const auto& f : patch.triangles)
+        add(id_of(f[0]), id_of(f[1]), id_of(f[2]));
+    // The first band of every tube, one radius long.
+    for (std::size_t b = 0; b < branches.size(); ++b) {
+        const int n = branches[b].vertices;
+        for (int k = 0; k < n; ++k) {
+            const int k1 = (k + 1) % n;
+            add(ring_first(b) + k, ring_first(b) + k1, outer_first[b] + k);
+            add(outer_first[b] + k, ring_first(b) + k1, outer_first[b] + k1);
+        }
+    }
+    return any_pair_intersects(scratch, next, certify_vertex_stars);
+}
+
+bool patch_triangles_self_intersect(const dvec3& centre, std::span<const KnotBranch> branches,
+                                    const KnotPatch& patch, std::size_t first, std::size_t end) {
+    CheckScratch& scratch = check_scratch();
+    const PatchNumbering numbering = patch_positions(centre, branches, patch, scratch.point);
+    scratch.triangles.clear();
+    for (std::size_t t = first; t < std::min(end, patch.triangles.size()); ++t) {
+        const auto& f = patch.triangles[t];
+        add_triangle(scratch, numbering.id(f[0]), numbering.id(f[1]), numbering.id(f[2]));
+    }
+    return any_pair_intersects(scratch, static_cast<std::int64_t>(scratch.point.size()), false);
+}
+
+bool sweep_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
+                           const KnotPatch& patch, const SweepProof& proof) {
+    if (!proof.slabs_proven) return patch_self_intersects(centre, branches, patch);
+    for (const auto& [first, end] : proof.unproven) {
+        if (patch_triangles_self_intersect(centre, branches, patch, static_cast<std::size_t>(first),
+                                           static_cast<std::size_t>(end)))
+            return true;
     }
     return false;
 }

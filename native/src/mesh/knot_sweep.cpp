@@ -6,12 +6,15 @@
 // a fan from each crossing vertex over the gap), and each child leaves along its own cylinder by a
 // ruled band to its ring.
 //
-// Why this is free of self-intersections by construction, band by band: every band lies in its
-// own slab between two consecutive planes (the child rings are placed beyond the split plane), so
-// only triangles of one band can meet. Merged bands are stitched by angle around kernel points
-// that lie inside every ellipse of their level, where the outlines are star-shaped. Ruled bands lie
-// on their own cylinders, which are disjoint above the separation height. What remains -- the
-// split band and numerical corner cases -- is what the local check in build_knot() judges.
+// Why most of it is free of self-intersections by construction (SweepProof; docs/algorithm.md,
+// "Sweeps proven by construction"): every band lies in its own slab between two consecutive
+// planes (the child rings are placed beyond the split plane), so triangles of different bands
+// meet only in the simple contour two neighbouring bands share. Ruled bands lie on their own
+// prisms, which are disjoint above the separation height. A band between two star-shaped levels
+// is embedded when its section at every height stays star-shaped about the point moving from one
+// kernel to the other: two turns per triangle, tested on the final coordinates (merging by angle
+// alone does not ensure it when the kernels differ much). What remains -- the split band, and
+// any band whose test fails -- is what the local check in build_knot() judges.
 #include "mesh/knot.hpp"
 
 #include <glm/geometric.hpp>
@@ -29,6 +32,11 @@ namespace {
 // halved while an outline edge is shorter than it times the spacing: a band triangle's angle
 // across the levels is about that ratio (see build_sweep_knot and graded_band).
 const double tan_ungradable = std::tan(1.5 * pi / 180.0);
+
+// The proof's margin: turns and clearances it relies on must exceed this sine (or this fraction
+// of the smaller child radius), far above rounding, so the proof holds for the coordinates as
+// computed, not just for exact ones.
+constexpr double proof_margin = 1e-9;
 
 struct Child {
     dvec3 d, e1, e2;
@@ -71,7 +79,8 @@ double cylinder_distance(const Child& ch, const dvec3& x) {
 // with h, by h d_i / c_i. By the separating axis theorem two convex polygons are disjoint once
 // they are separated along one of their edge normals w: h w.v > max_1 w.q - min_2 w.q with
 // v = d_2/c_2 - d_1/c_1. The least such h over all edge normals is exact.
-double separation_height(const Child& a, const Child& b, const dvec3& s) {
+// `clearance_rate`: how fast the slices move apart along the separating normal, per unit height.
+double separation_height(const Child& a, const Child& b, const dvec3& s, double& clearance_rate) {
     const dvec3 v = b.d / b.c - a.d / a.c;
     std::vector<dvec3> qa, qb;
     for (int k = 0; k < a.n; ++k)
@@ -79,6 +88,7 @@ double separation_height(const Child& a, const Child& b, const dvec3& s) {
     for (int k = 0; k < b.n; ++k)
         qb.push_back(b.slice_point(k, 0.0));
     double best = std::numeric_limits<double>::infinity();
+    clearance_rate = 0.0;
     auto try_normals = [&](const std::vector<dvec3>& poly) {
         for (std::size_t e = 0; e < poly.size(); ++e) {
             const dvec3 edge = poly[(e + 1) % poly.size()] - poly[e];
@@ -91,7 +101,8 @@ double separation_height(const Child& a, const Child& b, const dvec3& s) {
                     hi_a = std::max(hi_a, glm::dot(w, q));
                 for (const dvec3& q : qb)
                     lo_b = std::min(lo_b, glm::dot(w, q));
-                best = std::min(best, std::max(0.0, (hi_a - lo_b) / speed));
+                const double h = std::max(0.0, (hi_a - lo_b) / speed);
+                if (h < best) best = h, clearance_rate = speed / glm::length(w);
             }
         }
     };
@@ -370,19 +381,60 @@ public:
         const auto& A = rotated(lower, scratch_.outline[0], aa);
         const auto& B = rotated(upper, scratch_.outline[1], bb);
         const std::size_t na = A.size(), nb = B.size();
+        const std::size_t first = out_.triangles.size();
         std::size_t i = 0, j = 0;
         while (i < na || j < nb) {
             const double ta = i + 1 < na ? aa[i + 1] : aa[0] + full_turn;
             const double tb = j + 1 < nb ? bb[j + 1] : bb[0] + full_turn;
             if (j >= nb || (i < na && ta <= tb)) {
                 emit(*A[i % na], *A[(i + 1) % na], *B[j % nb]);
+                apex_above_.push_back(1);
                 ++i;
             } else {
                 emit(*A[i % na], *B[(j + 1) % nb], *B[j % nb]);
+                apex_above_.push_back(0);
                 ++j;
             }
         }
+        bands_.push_back({first, out_.triangles.size(), lower.kernel, upper.kernel});
     }
+
+    // The proof over the bands between levels (they come first in the patch, `bands_end`
+    // triangles; prove_band for each), on the finished patch's positions (patch_positions), so
+    // rounding is accounted for. False unless every level is star-shaped about its kernel with
+    // the margin (each level edge is checked from both bands that share it): then the levels are
+    // simple and the slab argument holds. Bands not proven embedded go to `unproven`.
+    bool prove_bands(const dvec3& centre, const PatchNumbering& numbering,
+                     std::span<const dvec3> position, std::size_t bands_end,
+                     std::vector<std::pair<std::int32_t, std::int32_t>>& unproven) const {
+        std::size_t next = 0;
+        std::vector<std::array<std::int32_t, 3>> band_triangles;
+        for (const BandRecord& band : bands_) {
+            if (band.first != next) return false;
+            next = band.end;
+            band_triangles.clear();
+            for (std::size_t t = band.first; t < band.end; ++t) {
+                const auto& f = out_.triangles[t];
+                band_triangles.push_back(
+                    {numbering.id(f[0]), numbering.id(f[1]), numbering.id(f[2])});
+            }
+            const std::span<const char> apex_above(apex_above_.data() + band.first,
+                                                   band.end - band.first);
+            switch (prove_band(position, band_triangles, apex_above, band.lower_kernel + centre,
+                               band.upper_kernel + centre, s_)) {
+            case BandProof::level_not_star_shaped:
+                return false;
+            case BandProof::unproven:
+                unproven.emplace_back(static_cast<std::int32_t>(band.first),
+                                      static_cast<std::int32_t>(band.end));
+                break;
+            case BandProof::embedded:
+                break;
+            }
+        }
+        return next == bands_end;
+    }
+    bool bridge_proven() const { return bridge_proven_; }
 
     void emit(const Vertex& a, const Vertex& b, const Vertex& c) {
         out_.triangles.push_back({a.ref, b.ref, c.ref});
@@ -425,8 +477,9 @@ public:
     // plane) leave each slice outward? A segment from a vertex of a convex polygon enters it
     // exactly when it starts strictly inside the polygon's corner there; once outside, it never
     // comes back.
-    bool bridge_clears_slices(const std::vector<Vertex> (&separated)[2],
-                              const int (&bridge)[2]) const {
+    // `margin` > 0 (the proof): clear by at least that sine, not merely not inward.
+    bool bridge_clears_slices(const std::vector<Vertex> (&separated)[2], const int (&bridge)[2],
+                              double margin = 0.0) const {
         for (int i = 0; i < 2; ++i) {
             const std::vector<Vertex>& ring = separated[i];
             const auto n = static_cast<int>(ring.size());
@@ -435,8 +488,9 @@ public:
             const dvec3 to_next = ring[static_cast<std::size_t>((bridge[i] + 1) % n)].p - at;
             const dvec3 to_previous =
                 ring[static_cast<std::size_t>((bridge[i] + n - 1) % n)].p - at;
-            if (glm::dot(glm::cross(to_next, out), s_) > 0.0 &&
-                glm::dot(glm::cross(out, to_previous), s_) > 0.0)
+            const double slack = margin * glm::length(out);
+            if (glm::dot(glm::cross(to_next, out), s_) > -slack * glm::length(to_next) &&
+                glm::dot(glm::cross(out, to_previous), s_) > -slack * glm::length(to_previous))
                 return false;
         }
         return true;
@@ -521,6 +575,7 @@ public:
         if (!bridge_clears_slices(separated, bridge) &&
             !shortest_clear_bridge(runs, separated, bridge))
             return false;
+        bridge_proven_ = bridge_clears_slices(separated, bridge, proof_margin);
         // Composite: ellipse 0 from its bridge end round to it again, then ellipse 1 likewise.
         std::vector<const Vertex*> composite;
         for (int i = 0; i < 2; ++i)
@@ -575,6 +630,13 @@ private:
     dvec3 s_, axis_x_, axis_y_;
     double shortest_edge_ = 0.0;
     int extra_levels_ = 0;
+    bool bridge_proven_ = false;
+    struct BandRecord {
+        std::size_t first, end; // its triangles
+        dvec3 lower_kernel, upper_kernel;
+    };
+    std::vector<BandRecord> bands_;
+    std::vector<char> apex_above_; // per band triangle: its apex lies on the upper level
     const Child (&children_)[2];
     KnotPatch& out_;
     // Working arrays of merged_level and angular_band, kept across the knot's levels (their
@@ -595,8 +657,44 @@ private:
 
 } // namespace
 
+// Between the planes of its two levels, a band's section at height fraction u is the polygon of
+// its rungs' points (1-u) A + u B, each triangle giving one edge, and it is star-shaped about
+// (1-u) k_A + u k_B when each edge turns counter-clockwise about it: for a triangle with edge e on
+// one level and apex on the other, a cross product linear in u, positive at both ends exactly when
+// e turns counter-clockwise seen from its own kernel (the level is star-shaped) and seen from the
+// apex's (the apex faces it). The section is then a simple polygon at every height (it winds
+// once, as the lower level does), so two triangles of the band meet only in a shared rung or in
+// the levels' shared vertices and edges. A coarse parent ring fanned across a concave stretch of
+// the first level fails this (sufficient, not necessary) test.
+BandProof prove_band(std::span<const dvec3> position,
+                     std::span<const std::array<std::int32_t, 3>> triangles,
+                     std::span<const char> apex_above, const dvec3& lower_kernel,
+                     const dvec3& upper_kernel, const dvec3& s) {
+    auto turns = [&](const dvec3& from_kernel, const dvec3& edge) {
+        return glm::dot(glm::cross(from_kernel, edge), s) >
+               proof_margin * glm::length(from_kernel) * glm::length(edge);
+    };
+    bool embedded = true;
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+        auto at = [&](std::size_t v) -> const dvec3& {
+            return position[static_cast<std::size_t>(triangles[t][v])];
+        };
+        // (A_i, A_i+1, B_j): the lower level's edge, the apex above; (A_i, B_j+1, B_j): the upper
+        // level's edge from B_j, the apex below.
+        const bool above = apex_above[t] != 0;
+        const dvec3& from = at(above ? 0 : 2);
+        const dvec3& apex = at(above ? 2 : 0);
+        const dvec3 edge = at(1) - from;
+        if (!turns(from - (above ? lower_kernel : upper_kernel), edge))
+            return BandProof::level_not_star_shaped;
+        embedded = embedded && turns(apex - (above ? upper_kernel : lower_kernel), edge);
+    }
+    return embedded ? BandProof::embedded : BandProof::unproven;
+}
+
 bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
-                      const KnotOptions& options, double radius_scale, KnotPatch& out) {
+                      const KnotOptions& options, double radius_scale, KnotPatch& out,
+                      SweepProof* proof) {
     if (branches.size() != 3) return false; // binary forks; k >= 3 goes to the hull (docs)
     const dvec3 s = -branches[0].axis;
     const double min_cos = std::cos(options.sweep_max_angle_deg * pi / 180.0);
@@ -609,7 +707,8 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         if (!(ch.c >= min_cos)) return false;
         ch.prepare_rulings(s);
     }
-    const double h_sep = separation_height(children[0], children[1], s);
+    double clearance_rate = 0.0;
+    const double h_sep = separation_height(children[0], children[1], s, clearance_rate);
     if (!std::isfinite(h_sep) || !(h_sep > 0.0)) return false;
     const double r_min = std::min(children[0].r, children[1].r);
     const double r_parent = branches[0].radius * radius_scale;
@@ -680,7 +779,9 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
             separated[i].push_back({sweep.interior(p), p, i, k});
         }
     }
+    const auto split_first = static_cast<std::int32_t>(patch.triangles.size());
     if (!sweep.split_band(lower, separated)) return false;
+    const auto split_end = static_cast<std::int32_t>(patch.triangles.size());
     for (int i = 0; i < 2; ++i) {
         const int n = children[i].n;
         const auto b = static_cast<std::int32_t>(i + 1);
@@ -697,6 +798,18 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         p += centre;
     patch.inserted_contours = steps + 1 + sweep.extra_levels();
     patch.separation_height = h_sep;
+    if (proof != nullptr) {
+        // The prisms beyond the split plane must be apart by more than rounding as well.
+        *proof = SweepProof{};
+        if (sweep.bridge_proven() && (h_split - h_sep) * clearance_rate > proof_margin * r_min) {
+            std::vector<dvec3> position;
+            const PatchNumbering numbering = patch_positions(centre, branches, patch, position);
+            proof->slabs_proven =
+                sweep.prove_bands(centre, numbering, position,
+                                  static_cast<std::size_t>(split_first), proof->unproven);
+        }
+        proof->unproven.emplace_back(split_first, split_end);
+    }
     out = std::move(patch);
     return true;
 }

@@ -323,6 +323,145 @@ TEST(Knot, NearParallelThinChildKeepsItsSweep) {
     EXPECT_EQ(found, 1);
 }
 
+// The sweep's proof (knot::SweepProof) spares the local check every band it proves embedded and
+// every pair of triangles in different bands. It must never pass a patch that testing every pair
+// (tube bands included) refuses, nor one CGAL finds self-intersecting: on the stress grid's
+// sweeps at four intervals, and on a denser grid of binary forks at random ring frames.
+TEST(Knot, SweepProofNeverPassesWhatThePairTestsRefuse) {
+    const dvec3 centre(0.25, -0.5, 1.0);
+    std::vector<Case> cases = stress_grid();
+    std::mt19937 rng(99u);
+    std::uniform_real_distribution<double> twist(0.0, 6.283185307179586);
+    for (double angle : {1.0, 6.0, 15.0, 30.0, 50.0, 65.0, 80.0, 100.0, 130.0})
+        for (double ratio : {0.1, 0.4, 0.8, 1.1})
+            for (int resolution : {3, 4, 6, 9, 14, 20}) {
+                const double lopsided = std::uniform_real_distribution<double>(0.1, 0.5)(rng);
+                Case c;
+                c.name = "fork " + std::to_string(angle) + " ratio " + std::to_string(ratio) +
+                         " res " + std::to_string(resolution);
+                c.branches = {branch({0, 0, -1}, 0.2, resolution, twist(rng)),
+                              branch(direction(angle * lopsided, 0.0), 0.2, resolution, twist(rng)),
+                              branch(direction(angle * (1 - lopsided), 150.0 + 60.0 * lopsided),
+                                     0.2 * ratio, ring_size(0.2 * ratio, 0.2, resolution),
+                                     twist(rng))};
+                cases.push_back(std::move(c));
+            }
+    int sweeps = 0, slabs_proven = 0, bands_left = 0, passed = 0;
+    for (const Case& c : cases)
+        for (double interval : {0.1, 0.25, 0.5, 1.0}) {
+            KnotOptions options;
+            options.interval = interval;
+            KnotPatch patch;
+            knot::SweepProof proof;
+            if (!knot::build_sweep_knot(centre, c.branches, options, 1.0, patch, &proof)) continue;
+            ++sweeps;
+            if (!proof.slabs_proven) continue;
+            ++slabs_proven;
+            bands_left += static_cast<int>(proof.unproven.size()) - 1; // the split band is always
+            if (knot::sweep_self_intersects(centre, c.branches, patch, proof)) continue;
+            ++passed;
+            EXPECT_FALSE(knot::patch_self_intersects(centre, c.branches, patch, false))
+                << c.name << " interval " << interval;
+            const Solid s = close_knot(centre, c.branches, patch);
+            const MeshCheck check = check_mesh(s.positions, s.triangles);
+            EXPECT_EQ(check.self_intersections, 0) << c.name << " interval " << interval;
+        }
+    std::printf("[ sweep proof ] %d sweeps, slabs proven in %d, %d bands left to the local check, "
+                "%d passed\n",
+                sweeps, slabs_proven, bands_left, passed);
+    EXPECT_GT(sweeps, 500);
+    EXPECT_GT(slabs_proven, sweeps * 9 / 10); // the proof does spare the check...
+    EXPECT_GT(bands_left, 0);                 // ...and still hands some bands to it
+}
+
+// prove_band on its own: bands between two random star-shaped contours (random radii, kernels set
+// apart), stitched either by angle as the sweep does or by a random order of steps from a random
+// first rung (which twists and folds many of them). Every band the proof calls embedded must pass
+// the pair tests; the proof must call many embedded, and the pair tests must find many of the
+// others intersecting (so a lenient proof would be caught).
+TEST(Knot, BandProofNeverCallsAFoldedBandEmbedded) {
+    std::mt19937 rng(5u);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const dvec3 s = glm::normalize(dvec3(0.3, -0.2, 1.0));
+    const dvec3 x = glm::normalize(glm::cross(s, dvec3(1, 0, 0))), y = glm::cross(s, x);
+    int proven = 0, intersecting = 0, wrongly_proven = 0;
+    constexpr int trials = 4000;
+    for (int trial = 0; trial < trials; ++trial) {
+        // n vertices counter-clockwise about `kernel`, from its smallest angle, gaps under pi.
+        auto contour = [&](int n, const dvec3& kernel, double spread) {
+            std::vector<double> gaps(static_cast<std::size_t>(n));
+            double total = 0.0;
+            for (double& g : gaps)
+                total += (g = 0.6 + 0.4 * unit(rng));
+            std::vector<dvec3> points;
+            std::vector<double> angle;
+            double a = 0.0;
+            for (double g : gaps) {
+                const double r = 1.0 + spread * (unit(rng) - 0.5);
+                points.push_back(kernel + r * (std::cos(a) * x + std::sin(a) * y));
+                angle.push_back(a);
+                a += knot::two_pi * g / total;
+            }
+            angle.push_back(knot::two_pi);
+            return std::pair{points, angle};
+        };
+        const double spread = 1.8 * unit(rng), offset = 1.2 * unit(rng), h = 0.01 + 0.5 * unit(rng);
+        const double direction_angle = knot::two_pi * unit(rng);
+        const dvec3 lower_kernel(0.0);
+        const dvec3 upper_kernel =
+            h * s + offset * (std::cos(direction_angle) * x + std::sin(direction_angle) * y);
+        const int na = 3 + static_cast<int>(unit(rng) * 10),
+                  nb = 3 + static_cast<int>(unit(rng) * 10);
+        const auto [A, angle_a] = contour(na, lower_kernel, spread);
+        const auto [B, angle_b] = contour(nb, upper_kernel, spread);
+        std::vector<dvec3> position(A);
+        position.insert(position.end(), B.begin(), B.end());
+        const bool by_angle = trial % 2 == 0;
+        const std::size_t b_start = by_angle ? 0 : static_cast<std::size_t>(unit(rng) * nb);
+        const auto a_id = [&](std::size_t i) { return static_cast<std::int32_t>(i % A.size()); };
+        const auto b_id = [&](std::size_t j) {
+            return static_cast<std::int32_t>(A.size() + (b_start + j) % B.size());
+        };
+        std::vector<std::array<std::int32_t, 3>> triangles;
+        std::vector<char> apex_above;
+        for (std::size_t i = 0, j = 0; i < A.size() || j < B.size();) {
+            const bool advance_a =
+                j >= B.size() ||
+                (i < A.size() && (by_angle ? angle_a[i + 1] <= angle_b[j + 1] : unit(rng) < 0.5));
+            if (advance_a) {
+                triangles.push_back({a_id(i), a_id(i + 1), b_id(j)});
+                apex_above.push_back(1);
+                ++i;
+            } else {
+                triangles.push_back({a_id(i), b_id(j + 1), b_id(j)});
+                apex_above.push_back(0);
+                ++j;
+            }
+        }
+        const knot::BandProof proof =
+            knot::prove_band(position, triangles, apex_above, lower_kernel, upper_kernel, s);
+        KnotPatch patch;
+        patch.interior = position;
+        for (const auto& t : triangles)
+            patch.triangles.push_back({knot::VertexRef{knot::VertexRef::interior_ring, t[0]},
+                                       knot::VertexRef{knot::VertexRef::interior_ring, t[1]},
+                                       knot::VertexRef{knot::VertexRef::interior_ring, t[2]}});
+        const bool intersects = knot::patch_triangles_self_intersect(
+            dvec3(0.0), std::span<const KnotBranch>{}, patch, 0, patch.triangles.size());
+        EXPECT_NE(proof, knot::BandProof::level_not_star_shaped) << "trial " << trial;
+        if (proof == knot::BandProof::embedded) {
+            ++proven;
+            if (intersects) ++wrongly_proven;
+            EXPECT_FALSE(intersects) << "trial " << trial;
+        }
+        intersecting += intersects ? 1 : 0;
+    }
+    std::printf("[ band proof ] %d bands: %d proven embedded, %d intersecting, %d wrongly proven\n",
+                trials, proven, intersecting, wrongly_proven);
+    EXPECT_GT(proven, trials / 5);
+    EXPECT_GT(intersecting, trials / 5);
+}
+
 TEST(Knot, RingsAreSharedExactly) {
     // ring_vertex is the one formula: the patch's ring vertices are the tube's, bit for bit.
     const std::vector<KnotBranch> branches = {branch({0, 0, -1}, 0.2, 8, 0.3),

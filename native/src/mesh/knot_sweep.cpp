@@ -121,6 +121,7 @@ struct Vertex {
 
 struct Level {
     std::vector<Vertex> vertices; // counter-clockwise about s
+    std::vector<double> angle;    // each vertex's pseudo-angle about the kernel (measure_angles)
     dvec3 kernel{0.0};
     int crossings = 0;
     double height = std::numeric_limits<double>::quiet_NaN(); // NaN: the parent ring
@@ -170,35 +171,27 @@ public:
         return x < 0.0 ? 2.0 - y / (-x - y) : 3.0 + x / (x - y);
     }
 
-    // Depth of x inside the polygon of child ch's samples at height h (the inscribed polygon the
-    // contour really follows): the smallest signed distance to its edge lines, positive inside.
-    double polygon_depth(const Child& ch, double h, const dvec3& x) const {
+    // Depth of x inside a slice polygon (the inscribed polygon the contour really follows): the
+    // smallest signed distance to its edge lines, positive inside.
+    double polygon_depth(const std::vector<dvec3>& poly, const dvec3& x) const {
         double depth = std::numeric_limits<double>::infinity();
-        dvec3 a = ch.slice_point(0, h);
-        for (int k = 1; k <= ch.n; ++k) {
-            const dvec3 b = ch.slice_point(k, h);
-            const dvec3 edge = b - a;
+        for (std::size_t e = 0; e < poly.size(); ++e) {
+            const dvec3& a = poly[e];
+            const dvec3 edge = poly[(e + 1) % poly.size()] - a;
             depth = std::min(depth, glm::dot(glm::cross(edge, x - a), s_) / glm::length(edge));
-            a = b;
         }
         return depth;
     }
 
-    // A point well inside both sample polygons at height h (their intersection is convex, and
-    // the union of two convex polygons is star-shaped around any common point): the area
-    // centroid of the intersection, clipped exactly as convex polygons.
+    // A point well inside both slice polygons at height h (scratch_.poly and their projections
+    // scratch_.flat; their intersection is convex, and the union of two convex polygons is
+    // star-shaped around any common point): the area centroid of the intersection, clipped
+    // exactly as convex polygons.
     dvec3 kernel(double h, double& depth) {
-        auto polygon = [&](const Child& ch, std::vector<Point2>& poly) {
-            poly.clear();
-            for (int k = 0; k < ch.n; ++k) {
-                const dvec3 p = ch.slice_point(k, h);
-                poly.push_back({glm::dot(p, axis_x_), glm::dot(p, axis_y_)});
-            }
-        };
         std::vector<Point2>&clipped = scratch_.clipped, &clip = scratch_.clip,
         &next = scratch_.next;
-        polygon(children_[0], clipped);
-        polygon(children_[1], clip);
+        clipped = scratch_.flat[0];
+        clip = scratch_.flat[1];
         for (std::size_t e = 0; e < clip.size() && !clipped.empty(); ++e) {
             const Point2 a = clip[e], b = clip[(e + 1) % clip.size()];
             auto side = [&](const Point2& p) {
@@ -227,7 +220,7 @@ public:
             return dvec3(0.0);
         }
         const dvec3 k = h * s_ + (cx / (3.0 * area)) * axis_x_ + (cy / (3.0 * area)) * axis_y_;
-        depth = std::min(polygon_depth(children_[0], h, k), polygon_depth(children_[1], h, k));
+        depth = std::min(polygon_depth(scratch_.poly[0], k), polygon_depth(scratch_.poly[1], k));
         return k;
     }
 
@@ -239,11 +232,27 @@ public:
     bool merged_level(double h, double drop_fraction, bool last, Level& level) {
         level = Level{};
         std::vector<dvec3>(&poly)[2] = scratch_.poly;
+        std::vector<Point2>(&flat)[2] = scratch_.flat;
         for (int i = 0; i < 2; ++i) {
             poly[i].clear();
-            for (int k = 0; k < children_[i].n; ++k)
-                poly[i].push_back(children_[i].slice_point(k, h));
+            flat[i].clear();
+            for (int k = 0; k < children_[i].n; ++k) {
+                const dvec3 p = children_[i].slice_point(k, h);
+                poly[i].push_back(p);
+                flat[i].push_back({glm::dot(p, axis_x_), glm::dot(p, axis_y_)});
+            }
         }
+        // Edges whose projected boxes lie apart cannot cross: the exact test below is skipped
+        // for them. The margin covers the rounding between the projection and that test.
+        const double box_margin = 1e-9 * (children_[0].r + children_[1].r +
+                                          std::abs(h) / std::min(children_[0].c, children_[1].c));
+        auto boxes_apart = [&](const Point2& a0, const Point2& a1, const Point2& b0,
+                               const Point2& b1) {
+            return std::max(a0.x, a1.x) + box_margin < std::min(b0.x, b1.x) ||
+                   std::max(b0.x, b1.x) + box_margin < std::min(a0.x, a1.x) ||
+                   std::max(a0.y, a1.y) + box_margin < std::min(b0.y, b1.y) ||
+                   std::max(b0.y, b1.y) + box_margin < std::min(a0.y, a1.y);
+        };
         auto strictly_outside = [&](int j, const dvec3& x) {
             const auto& q = poly[j];
             for (std::size_t e = 0; e < q.size(); ++e)
@@ -261,6 +270,9 @@ public:
         for (std::size_t e = 0; e < n0; ++e) {
             const dvec3 p = poly[0][e], d = poly[0][(e + 1) % n0] - p;
             for (std::size_t f = 0; f < n1; ++f) {
+                if (boxes_apart(flat[0][e], flat[0][(e + 1) % n0], flat[1][f],
+                                flat[1][(f + 1) % n1]))
+                    continue;
                 const dvec3 q = poly[1][f], g = poly[1][(f + 1) % n1] - q;
                 const double denom = glm::dot(glm::cross(d, g), s_);
                 if (std::abs(denom) < 1e-300) continue;
@@ -327,7 +339,15 @@ public:
             v.ref = interior(v.p);
         level.vertices.assign(vertices.begin(), vertices.end()); // the scratch stays for reuse
         level.height = h;
+        measure_angles(level);
         return true;
+    }
+
+    // Each vertex's angle about the level's kernel, once (both bands at a level read them).
+    void measure_angles(Level& level) const {
+        level.angle.resize(level.vertices.size());
+        for (std::size_t v = 0; v < level.vertices.size(); ++v)
+            level.angle[v] = angle(level.vertices[v].p, level.kernel);
     }
 
     // Two crossings next to each other on the outline, closer than `closer_than`, cut off a bump
@@ -366,14 +386,12 @@ public:
             angles.clear();
             std::size_t start = 0;
             double smallest = 10.0;
+            for (std::size_t i = 0; i < l.vertices.size(); ++i)
+                if (l.angle[i] < smallest) smallest = l.angle[i], start = i;
             for (std::size_t i = 0; i < l.vertices.size(); ++i) {
-                const double a = angle(l.vertices[i].p, l.kernel);
-                if (a < smallest) smallest = a, start = i;
-            }
-            for (std::size_t i = 0; i < l.vertices.size(); ++i) {
-                const Vertex& x = l.vertices[(start + i) % l.vertices.size()];
-                v.push_back(&x);
-                angles.push_back(angle(x.p, l.kernel));
+                const std::size_t at = (start + i) % l.vertices.size();
+                v.push_back(&l.vertices[at]);
+                angles.push_back(l.angle[at]);
             }
             return v;
         };
@@ -647,6 +665,7 @@ private:
     struct Scratch {
         std::vector<Point2> clipped, clip, next; // kernel's polygon clipping
         std::vector<dvec3> poly[2];
+        std::vector<Point2> flat[2]; // poly projected on (axis_x_, axis_y_)
         std::vector<char> near[2];
         std::vector<Vertex> vertices, sorted;
         std::vector<std::pair<double, std::size_t>> by_angle;
@@ -762,6 +781,7 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
              ring_vertex(dvec3(0.0), branches[0], patch.ring_offset[0], radius_scale, k),
              -1,
              -1});
+    sweep.measure_angles(lower);
     // (Not at the centre itself: there the slices of a symmetric fork coincide.)
     for (int j = 1; j <= steps; ++j) {
         const double h = (j == steps) ? h_top : spacing * j;

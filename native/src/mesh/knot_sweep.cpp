@@ -242,10 +242,13 @@ public:
                 flat[i].push_back({glm::dot(p, axis_x_), glm::dot(p, axis_y_)});
             }
         }
-        // Edges whose projected boxes lie apart cannot cross: the exact test below is skipped
-        // for them. The margin covers the rounding between the projection and that test.
-        const double box_margin = 1e-9 * (children_[0].r + children_[1].r +
-                                          std::abs(h) / std::min(children_[0].c, children_[1].c));
+        // Edges whose projected boxes lie apart cannot cross, and a side test in the projection
+        // that clears zero by a margin has the sign of the exact one: both decide here without the
+        // exact 3-D test, which still decides everything within the margins (they cover the
+        // rounding between the two), so the outcome is the exact test's.
+        const double extent = children_[0].r + children_[1].r +
+                              std::abs(h) / std::min(children_[0].c, children_[1].c);
+        const double box_margin = 1e-9 * extent, side_margin = box_margin * extent;
         auto boxes_apart = [&](const Point2& a0, const Point2& a1, const Point2& b0,
                                const Point2& b1) {
             return std::max(a0.x, a1.x) + box_margin < std::min(b0.x, b1.x) ||
@@ -253,10 +256,22 @@ public:
                    std::max(a0.y, a1.y) + box_margin < std::min(b0.y, b1.y) ||
                    std::max(b0.y, b1.y) + box_margin < std::min(a0.y, a1.y);
         };
-        auto strictly_outside = [&](int j, const dvec3& x) {
+        // Is vertex k of polygon i strictly outside polygon j (right of one of its edges)?
+        auto strictly_outside = [&](int i, std::size_t k, int j) {
             const auto& q = poly[j];
+            const auto& f = flat[j];
+            const Point2& x = flat[i][k];
+            bool certain = true;
+            for (std::size_t e = 0; e < f.size(); ++e) {
+                const Point2 &a = f[e], &b = f[(e + 1) % f.size()];
+                const double side = (b.x - a.x) * (x.y - a.y) - (b.y - a.y) * (x.x - a.x);
+                if (side < -side_margin) return true;
+                certain = certain && side > side_margin;
+            }
+            if (certain) return false;
+            const dvec3& p = poly[i][k];
             for (std::size_t e = 0; e < q.size(); ++e)
-                if (glm::dot(glm::cross(q[(e + 1) % q.size()] - q[e], x - q[e]), s_) < 0.0)
+                if (glm::dot(glm::cross(q[(e + 1) % q.size()] - q[e], p - q[e]), s_) < 0.0)
                     return true;
             return false;
         };
@@ -289,7 +304,7 @@ public:
         level.crossings = static_cast<int>(vertices.size());
         for (int i = 0; i < 2; ++i)
             for (std::size_t k = 0; k < poly[i].size(); ++k)
-                if (!near[i][k] && strictly_outside(1 - i, poly[i][k]))
+                if (!near[i][k] && strictly_outside(i, k, 1 - i))
                     vertices.push_back({interior_ref_pending, poly[i][k], i, static_cast<int>(k)});
         double depth = 0.0;
         level.kernel = kernel(h, depth);

@@ -40,11 +40,36 @@ GridPoint snap(const SnapGrid& grid, const dvec3& p) {
     return {std::llround(q.x), std::llround(q.y), std::llround(q.z)};
 }
 
-int128 determinant(const GridPoint& a, const GridPoint& b, const GridPoint& c, const GridPoint& d) {
-    const int128 bx = b.x - a.x, by = b.y - a.y, bz = b.z - a.z;
-    const int128 cx = c.x - a.x, cy = c.y - a.y, cz = c.z - a.z;
-    const int128 dx = d.x - a.x, dy = d.y - a.y, dz = d.z - a.z;
-    return bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+// The supporting plane of face (a, b, c): normal (b - a) x (c - a) and the point a. The height of d
+// over it, n . (d - a), is the orientation determinant of (b - a, c - a, d - a) exactly (the triple
+// product is invariant under cyclic shifts), so each face's normal is computed once instead of once
+// per point tested against it. `Int` holds a normal component exactly: int64 when every difference
+// fits in 31 bits (two products below 2^62 each), int128 for coordinates beyond that. The three
+// height products are int64 x int64 -> int128 in either case up to 2^96.
+template <typename Int> struct Plane {
+    Int nx, ny, nz;
+    GridPoint origin;
+
+    Plane(const GridPoint& a, const GridPoint& b, const GridPoint& c) : origin(a) {
+        const Int bx = b.x - a.x, by = b.y - a.y, bz = b.z - a.z;
+        const Int cx = c.x - a.x, cy = c.y - a.y, cz = c.z - a.z;
+        nx = by * cz - bz * cy;
+        ny = bz * cx - bx * cz;
+        nz = bx * cy - by * cx;
+    }
+
+    int128 height(const GridPoint& d) const {
+        return int128{nx} * (d.x - origin.x) + int128{ny} * (d.y - origin.y) +
+               int128{nz} * (d.z - origin.z);
+    }
+};
+
+// Snapped coordinates within +-2^30: differences within 2^31, the int64 plane is exact.
+constexpr std::int64_t narrow_limit = std::int64_t{1} << 30;
+
+bool narrow(const GridPoint& p) {
+    return std::max({p.x < 0 ? -p.x : p.x, p.y < 0 ? -p.y : p.y, p.z < 0 ? -p.z : p.z}) <=
+           narrow_limit;
 }
 
 int sign(int128 v) {
@@ -56,99 +81,133 @@ std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
            static_cast<std::uint32_t>(b);
 }
 
-} // namespace
+using Face = std::array<std::int32_t, 3>;
 
-int snapped_orientation(const SnapGrid& grid, const dvec3& a, const dvec3& b, const dvec3& c,
-                        const dvec3& d) {
-    return sign(determinant(snap(grid, a), snap(grid, b), snap(grid, c), snap(grid, d)));
-}
-
-std::vector<std::array<std::int32_t, 3>> convex_hull(std::span<const dvec3> points) {
-    using Face = std::array<std::int32_t, 3>;
-    const auto n = static_cast<std::int32_t>(points.size());
-    if (n < 4) return {};
-    const SnapGrid grid = grid_for(points);
-    std::vector<GridPoint> q(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i)
-        q[i] = snap(grid, points[i]);
+// The incremental hull on snapped points. `Int` is the exact integer width of normals and of the
+// initial tetrahedron's measures (see Plane); the choice never changes a result, only its cost.
+template <typename Int> std::vector<Face> incremental_hull(const std::vector<GridPoint>& q) {
+    const auto n = static_cast<std::int32_t>(q.size());
     auto at = [&](std::int32_t i) -> const GridPoint& { return q[static_cast<std::size_t>(i)]; };
+    auto abs = [](Int v) { return v < 0 ? -v : v; };
 
     // Initial tetrahedron: the most spread-out four points (exact tests, so "not coplanar" is
     // certain).
     const std::int32_t i0 = 0;
     std::int32_t i1 = -1, i2 = -1, i3 = -1;
-    int128 best = 0;
+    Int best = 0;
     for (std::int32_t i = 1; i < n; ++i) {
-        const int128 dx = at(i).x - at(i0).x, dy = at(i).y - at(i0).y, dz = at(i).z - at(i0).z;
-        const int128 d2 = dx * dx + dy * dy + dz * dz;
+        const Int dx = at(i).x - at(i0).x, dy = at(i).y - at(i0).y, dz = at(i).z - at(i0).z;
+        const Int d2 = dx * dx + dy * dy + dz * dz;
         if (d2 > best) best = d2, i1 = i;
     }
     if (i1 < 0) return {};
     best = 0;
     for (std::int32_t i = 1; i < n; ++i) {
-        const int128 ux = at(i1).x - at(i0).x, uy = at(i1).y - at(i0).y, uz = at(i1).z - at(i0).z;
-        const int128 vx = at(i).x - at(i0).x, vy = at(i).y - at(i0).y, vz = at(i).z - at(i0).z;
-        const int128 cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+        const Int ux = at(i1).x - at(i0).x, uy = at(i1).y - at(i0).y, uz = at(i1).z - at(i0).z;
+        const Int vx = at(i).x - at(i0).x, vy = at(i).y - at(i0).y, vz = at(i).z - at(i0).z;
+        const Int cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
         // |c|^2 may need 126 bits: compare the largest component instead (enough to pick a
         // non-collinear, well-spread point).
-        const int128 m = std::max({cx < 0 ? -cx : cx, cy < 0 ? -cy : cy, cz < 0 ? -cz : cz});
+        const Int m = std::max({abs(cx), abs(cy), abs(cz)});
         if (m > best) best = m, i2 = i;
     }
     if (i2 < 0) return {};
-    best = 0;
+    int128 best_height = 0;
+    const Plane<Int> base(at(i0), at(i1), at(i2));
     for (std::int32_t i = 1; i < n; ++i) {
-        int128 v = determinant(at(i0), at(i1), at(i2), at(i));
+        int128 v = base.height(at(i));
         if (v < 0) v = -v;
-        if (v > best) best = v, i3 = i;
+        if (v > best_height) best_height = v, i3 = i;
     }
     if (i3 < 0) return {};
-    if (determinant(at(i0), at(i1), at(i2), at(i3)) > 0) std::swap(i1, i2);
+    if (base.height(at(i3)) > 0) std::swap(i1, i2);
 
     std::vector<Face> faces = {{i0, i1, i2}, {i0, i3, i1}, {i1, i3, i2}, {i2, i3, i0}};
+    std::vector<Plane<Int>> planes;
+    for (const Face& f : faces)
+        planes.emplace_back(at(f[0]), at(f[1]), at(f[2]));
     std::vector<char> alive(4, 1);
+    std::size_t alive_count = 4;
     std::vector<std::uint64_t> visible_edges;
     std::vector<std::size_t> visible;
     for (std::int32_t p = 0; p < n; ++p) {
         if (p == i0 || p == i1 || p == i2 || p == i3) continue;
+        const GridPoint& point = at(p);
         visible.clear();
         for (std::size_t f = 0; f < faces.size(); ++f)
-            if (alive[f] &&
-                determinant(at(faces[f][0]), at(faces[f][1]), at(faces[f][2]), at(p)) > 0)
-                visible.push_back(f);
+            if (alive[f] && planes[f].height(point) > 0) visible.push_back(f);
         if (visible.empty()) continue; // inside or on the hull
         visible_edges.clear();
         for (std::size_t f : visible)
             for (int e = 0; e < 3; ++e)
                 visible_edges.push_back(edge_key(faces[f][static_cast<std::size_t>(e)],
                                                  faces[f][static_cast<std::size_t>((e + 1) % 3)]));
-        std::sort(visible_edges.begin(), visible_edges.end());
+        // A point usually sees two or three faces: a linear scan beats sorting those few edges.
+        const bool few_edges = visible_edges.size() <= 24;
+        if (!few_edges) std::sort(visible_edges.begin(), visible_edges.end());
+        auto is_visible_edge = [&](std::uint64_t key) {
+            return few_edges ? std::find(visible_edges.begin(), visible_edges.end(), key) !=
+                                   visible_edges.end()
+                             : std::binary_search(visible_edges.begin(), visible_edges.end(), key);
+        };
         for (std::size_t f : visible) {
             alive[f] = 0;
+            --alive_count;
             for (int e = 0; e < 3; ++e) {
                 const std::int32_t a = faces[f][static_cast<std::size_t>(e)];
                 const std::int32_t b = faces[f][static_cast<std::size_t>((e + 1) % 3)];
                 // A horizon edge: its other face is not visible.
-                if (!std::binary_search(visible_edges.begin(), visible_edges.end(),
-                                        edge_key(b, a))) {
+                if (!is_visible_edge(edge_key(b, a))) {
                     faces.push_back({a, b, p});
+                    planes.emplace_back(at(a), at(b), point);
                     alive.push_back(1);
+                    ++alive_count;
                 }
             }
         }
         // Keep the face list compact so the visibility scan stays proportional to the hull.
-        if (faces.size() > 64 && faces.size() > 3 * static_cast<std::size_t>(std::count(
-                                                        alive.begin(), alive.end(), 1))) {
-            std::vector<Face> kept;
+        if (faces.size() > 64 && faces.size() > 3 * alive_count) {
+            std::size_t kept = 0;
             for (std::size_t f = 0; f < faces.size(); ++f)
-                if (alive[f]) kept.push_back(faces[f]);
-            faces.swap(kept);
-            alive.assign(faces.size(), 1);
+                if (alive[f]) {
+                    faces[kept] = faces[f];
+                    planes[kept] = planes[f];
+                    ++kept;
+                }
+            faces.resize(kept);
+            planes.erase(planes.begin() + static_cast<std::ptrdiff_t>(kept), planes.end());
+            alive.assign(kept, 1);
         }
     }
     std::vector<Face> result;
+    result.reserve(alive_count);
     for (std::size_t f = 0; f < faces.size(); ++f)
         if (alive[f]) result.push_back(faces[f]);
     return result;
+}
+
+} // namespace
+
+int snapped_orientation(const SnapGrid& grid, const dvec3& a, const dvec3& b, const dvec3& c,
+                        const dvec3& d) {
+    const GridPoint qa = snap(grid, a), qb = snap(grid, b), qc = snap(grid, c), qd = snap(grid, d);
+    if (narrow(qa) && narrow(qb) && narrow(qc) && narrow(qd))
+        return sign(Plane<std::int64_t>(qa, qb, qc).height(qd));
+    return sign(Plane<int128>(qa, qb, qc).height(qd));
+}
+
+std::vector<std::array<std::int32_t, 3>> convex_hull(std::span<const dvec3> points) {
+    if (points.size() < 4) return {};
+    const SnapGrid grid = grid_for(points);
+    std::vector<GridPoint> q(points.size());
+    bool all_narrow = true;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        q[i] = snap(grid, points[i]);
+        all_narrow = all_narrow && narrow(q[i]);
+    }
+    // The grid spans 2^30 steps, so the snapped points are within +-2^29 (+1 for rounding) --
+    // except when the step itself is rounded (a subnormal extent): then the wide integers.
+    return all_narrow ? incremental_hull<std::int64_t>(q) : incremental_hull<int128>(q);
 }
 
 std::vector<double> clearance_offsets(std::span<const KnotBranch> branches,

@@ -1,4 +1,5 @@
 # Mesh stage tests. The CGAL judge is test-only (the core stays free of CGAL).
+ramus_add_test(test_knot_hull test_knot_hull.cpp)
 if(NOT RAMUS_CGAL_TESTS)
   return()
 endif()

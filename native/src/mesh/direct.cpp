@@ -138,8 +138,8 @@ dvec3 transport(const dvec3& e1, const dvec3& from, const dvec3& to) {
 // Vertex j of a ring: the point at ruling angle phi on the ring's cylinder, moved along the axis
 // into the contour plane (point = o + r(cos phi e1 + sin phi e2) + lambda H, JUNCTIONS.md §3.1).
 dvec3 ring_vertex(const Ring& ring, std::int32_t j) {
-    const double phi = two_pi * static_cast<double>(j) / static_cast<double>(ring.count);
-    const dvec3 radial = std::cos(phi) * ring.e1 + std::sin(phi) * ring.e2;
+    const auto [cosine, sine] = knot::ruling_cos_sin(j, ring.count);
+    const dvec3 radial = cosine * ring.e1 + sine * ring.e2;
     const double lambda = -glm::dot(radial, ring.normal) / glm::dot(ring.axis, ring.normal);
     return ring.center + ring.radius * ring.scale * (radial + lambda * ring.axis);
 }

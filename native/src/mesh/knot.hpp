@@ -32,6 +32,10 @@ struct KnotBranch {
     double max_offset = 1e300; // the furthest the ring's centre may go along the axis
 };
 
+// cos and sin of phi = 2 pi k / n, the angle of ruling k of a ring of n: the one evaluation every
+// ring uses (tabled for ring sizes up to 64, each size's row filled on its first use).
+std::array<double, 2> ruling_cos_sin(int k, int n);
+
 // Vertex k of a ring of n vertices: centre + offset * axis + radius * (cos phi e1 + sin phi e2)
 // with phi = 2 pi k / n. The ONE formula for ring vertices, used by the knot patch and the tubes.
 dvec3 ring_vertex(const dvec3& centre, const dvec3& axis, const dvec3& e1, const dvec3& e2,

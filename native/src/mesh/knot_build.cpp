@@ -43,14 +43,16 @@ UnitCircles unit_circles;
 
 } // namespace
 
+std::array<double, 2> ruling_cos_sin(int k, int n) {
+    if (n > 0 && n <= tabled_ring_sizes && k >= 0 && k < n) return unit_circles.at(k, n);
+    const double phi = two_pi * static_cast<double>(k) / static_cast<double>(n);
+    return {std::cos(phi), std::sin(phi)};
+}
+
 dvec3 ring_vertex(const dvec3& centre, const dvec3& axis, const dvec3& e1, const dvec3& e2,
                   double radius, double offset, int k, int n) {
-    if (n > 0 && n <= tabled_ring_sizes && k >= 0 && k < n) {
-        const auto& [c, s] = unit_circles.at(k, n);
-        return centre + offset * axis + radius * (c * e1 + s * e2);
-    }
-    const double phi = two_pi * static_cast<double>(k) / static_cast<double>(n);
-    return centre + offset * axis + radius * (std::cos(phi) * e1 + std::sin(phi) * e2);
+    const auto [c, s] = ruling_cos_sin(k, n);
+    return centre + offset * axis + radius * (c * e1 + s * e2);
 }
 
 const char* to_string(KnotKind kind) {

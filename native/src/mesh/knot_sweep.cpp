@@ -53,9 +53,9 @@ struct Child {
         ruling.resize(static_cast<std::size_t>(n));
         ruling_s.resize(static_cast<std::size_t>(n));
         for (int k = 0; k < n; ++k) {
-            const double phi = two_pi * k / n;
+            const auto [cosine, sine] = ruling_cos_sin(k, n);
             const auto i = static_cast<std::size_t>(k);
-            ruling[i] = std::cos(phi) * e1 + std::sin(phi) * e2;
+            ruling[i] = cosine * e1 + sine * e2;
             ruling_s[i] = glm::dot(ruling[i], s);
         }
     }

@@ -97,7 +97,7 @@ struct KnotPatch {
     std::vector<std::array<VertexRef, 3>> triangles; // outward (counter-clockwise from outside)
     int inserted_contours = 0;      // contours the sweep inserted (merged levels + the split level)
     double separation_height = 0.0; // sweep: where the children's slices come apart
-    bool fell_back = false;         // the sweep was tried and failed its checks
+    bool fell_back = false;         // the sweep applied (sweep_applies) but failed its checks
     bool smoothed = false;          // the angle-improving flips were kept
     bool remeshed = false;          // refine_patch_angles added interior vertices
 };
@@ -182,6 +182,10 @@ BandProof prove_band(std::span<const dvec3> position,
 // every pair (patch_self_intersects) otherwise.
 bool sweep_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
                            const KnotPatch& patch, const SweepProof& proof);
+
+// Is the knot one the sweep is meant for: a binary fork whose children both lie within
+// options.sweep_max_angle_deg of the parent's axis? (Others go to the hull without trying it.)
+bool sweep_applies(std::span<const KnotBranch> branches, const KnotOptions& options);
 
 // The constructions on their own (no fallback). They return false when they cannot build a patch
 // within the branches' max_offset at radius scale 1 or when their own consistency checks fail.

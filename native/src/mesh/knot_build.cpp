@@ -140,7 +140,7 @@ KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
                 return patch;
         throw std::runtime_error("build_knot: the wrapped points do not fit");
     }
-    if (options.allow_sweep) {
+    if (options.allow_sweep && sweep_applies(branches, options)) {
         SweepProof proof;
         if (build_sweep_knot(centre, branches, options, 1.0, patch, &proof) &&
             (!options.self_check || !sweep_self_intersects(centre, branches, patch, proof)))

@@ -726,19 +726,25 @@ BandProof prove_band(std::span<const dvec3> position,
     return embedded ? BandProof::embedded : BandProof::unproven;
 }
 
+bool sweep_applies(std::span<const KnotBranch> branches, const KnotOptions& options) {
+    if (branches.size() != 3) return false; // binary forks; k >= 3 goes to the hull (docs)
+    const double min_cos = std::cos(options.sweep_max_angle_deg * pi / 180.0);
+    for (std::size_t b = 1; b < 3; ++b)
+        if (!(glm::dot(branches[b].axis, -branches[0].axis) >= min_cos)) return false;
+    return true;
+}
+
 bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                       const KnotOptions& options, double radius_scale, KnotPatch& out,
                       SweepProof* proof) {
-    if (branches.size() != 3) return false; // binary forks; k >= 3 goes to the hull (docs)
+    if (!sweep_applies(branches, options)) return false;
     const dvec3 s = -branches[0].axis;
-    const double min_cos = std::cos(options.sweep_max_angle_deg * pi / 180.0);
     Child children[2];
     for (int i = 0; i < 2; ++i) {
         const KnotBranch& b = branches[static_cast<std::size_t>(i + 1)];
         Child& ch = children[i];
         ch.d = b.axis, ch.e1 = b.e1, ch.e2 = b.e2, ch.r = b.radius * radius_scale;
         ch.c = glm::dot(b.axis, s), ch.n = b.vertices, ch.branch = i + 1;
-        if (!(ch.c >= min_cos)) return false;
         ch.prepare_rulings(s);
     }
     double clearance_rate = 0.0;

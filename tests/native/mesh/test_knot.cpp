@@ -142,6 +142,7 @@ struct GridResult {
     int under_angle_floor = 0;
     double min_angle = 180.0;
     double worst_share_under_10 = 0.0;
+    std::vector<std::string> fell_back; // cases whose sweep applied but failed
 };
 
 // `assert_floor`: every knot has its patch's smallest angle at 1 degree or more (the quality
@@ -165,6 +166,7 @@ void judge(const Case& c, const KnotOptions& options, GridResult& result, bool a
     const std::string kind =
         std::string(knot::to_string(patch.kind)) + (patch.fell_back ? "(fallback)" : "");
     ++result.kinds[kind];
+    if (patch.fell_back) result.fell_back.push_back(c.name);
     const auto [kind_min, first_of_kind] = result.kind_min_angle.try_emplace(kind, 180.0);
     kind_min->second = std::min(kind_min->second, s.patch_min_angle);
     result.self_intersections += std::max(0L, check.self_intersections);
@@ -242,7 +244,7 @@ std::vector<Case> stress_grid() {
     return cases;
 }
 
-void run_grid(const KnotOptions& options, const char* label, bool assert_floor) {
+GridResult run_grid(const KnotOptions& options, const char* label, bool assert_floor) {
     GridResult result;
     for (const Case& c : stress_grid())
         judge(c, options, result, assert_floor);
@@ -254,6 +256,7 @@ void run_grid(const KnotOptions& options, const char* label, bool assert_floor) 
         std::printf(" %s %d (min angle %.2f)", kind.c_str(), count, result.kind_min_angle[kind]);
     std::printf("\n");
     EXPECT_EQ(result.failures, 0);
+    return result;
 }
 
 TEST(Knot, HullStressGrid) {
@@ -263,7 +266,13 @@ TEST(Knot, HullStressGrid) {
 }
 
 TEST(Knot, StressGrid) {
-    run_grid(KnotOptions{}, "default", true);
+    const GridResult result = run_grid(KnotOptions{}, "default", true);
+    // Every knot the sweep applies to keeps its sweep, except where its rings cannot fit the
+    // short first segments (it then falls back to the hull, which is narrowed to fit).
+    for (const std::string& name : result.fell_back)
+        EXPECT_EQ(name.rfind("short ", 0), 0u) << name << " fell back to the hull";
+    EXPECT_GT(result.kinds.at("sweep"), 50);
+    EXPECT_GT(result.kinds.at("hull"), 50); // the knots the sweep does not apply to
 }
 
 } // namespace

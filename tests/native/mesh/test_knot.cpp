@@ -471,6 +471,117 @@ TEST(Knot, BandProofNeverCallsAFoldedBandEmbedded) {
     EXPECT_GT(intersecting, trials / 5);
 }
 
+// Sweeps that really come out self-intersecting (found by a random search over 100 000 forks:
+// children near the 72 degree limit, thin rings of 3-6 vertices against a parent of 12-26): the
+// reduced check the proof leaves (here the split band) must refuse them as the every-pair check
+// does, and build_knot must turn them into hull knots that CGAL finds clean.
+TEST(Knot, SweepsThatIntersectAreRefusedByTheReducedCheck) {
+    struct Fork {
+        dvec3 centre;
+        double interval;
+        struct Frame {
+            dvec3 axis, e1;
+            double radius;
+            int vertices;
+        } frames[3];
+    };
+    const Fork forks[] = {
+        {{-17.510202530804399, 6.9218173449247411, 17.240403685763074},
+         0.75604305348567502,
+         {{{0, 0, -1}, {-0.99631282350417194, 0.085794858360770734, -0}, 0.20000000000000001, 23},
+          {{0.90708072722868471, 0, 0.42095671308375704},
+           {0.19099071056527506, -0.89115127675216188, -0.41154823583726263},
+           0.0029826561728348074,
+           3},
+          {{0.74031940230079463, 0.55283370011181987, 0.38249455237646018},
+           {0.39084080890176887, -0.81688359374851716, 0.42419884059426505},
+           0.0065296193274016843,
+           4}}},
+        {{29.685739494630237, -5.7767141443084142, 23.852152703058451},
+         2.5857786271289727,
+         {{{0, 0, -1}, {0.75627101698035148, 0.65425847252863678, 0}, 0.20000000000000001, 12},
+          {{0.85880126255505118, 0, 0.51230888283715137},
+           {-0.37865121912748367, 0.67358774138657018, 0.63474625552815156},
+           0.25440495031046617,
+           6},
+          {{0.056468250546825957, 0.46407249024430713, 0.88399550930908488},
+           {0.85945261618890334, 0.42798919288391846, -0.27958263769522884},
+           0.1416058852462331,
+           3}}},
+        {{-39.271938842620791, -24.60260387796394, -33.497703160343875},
+         0.95426830064205614,
+         {{{0, 0, -1}, {0.66720512300963875, -0.74487403218912984, 0}, 0.20000000000000001, 13},
+          {{0.93352467498447267, 0, 0.35851315344786833},
+           {0.33822842381441798, -0.33160065625348245, -0.88070570458937891},
+           0.0270132135634851,
+           4},
+          {{-0.097739266385131668, 0.38222741423790413, 0.9188847803786403},
+           {-0.035960894680844839, -0.92405896523448261, 0.38055465155944534},
+           0.0031795079748530874,
+           3}}},
+        {{18.746523006461025, 30.747757149938892, -10.08124354959017},
+         1.8195478462563071,
+         {{{0, 0, -1}, {0.98816460290469244, -0.1533972541025799, 0}, 0.20000000000000001, 26},
+          {{0.83514528001707455, 0, 0.55002941854522858},
+           {-0.23357381921182813, -0.9053543332642906, 0.35465025337418277},
+           0.011671042920111719,
+           3},
+          {{0.083370813474931971, -0.87053295060053015, 0.48499658697692238},
+           {-0.55603642238453999, -0.44452090501124669, -0.70229955289020618},
+           0.003400200290470866,
+           3}}},
+        {{24.147265330236788, -12.632078736353336, 46.651820227530671},
+         0.09820313537143377,
+         {{{0, 0, -1}, {0.16379077322600655, -0.98649510014293884, 0}, 0.20000000000000001, 21},
+          {{0.82801600654387697, 0, 0.56070446128698703},
+           {-0.22531567703498301, -0.91570817749115074, 0.33273319545561181},
+           0.10150318920668662,
+           3},
+          {{0.34990264304464919, -0.75786177895673079, 0.55064840359970946},
+           {0.93279959010341551, 0.22769705101177506, -0.27935457337126529},
+           0.011495715016397531,
+           3}}},
+        {{-26.409729011167428, 45.935937363390437, 19.168571734202832},
+         1.1417592617701453,
+         {{{0, 0, -1}, {0.17434277746666973, -0.9846850237234277, 0}, 0.20000000000000001, 20},
+          {{0.77657141263916507, 0, 0.63002923826725032},
+           {0.48880687839477455, 0.63091995873333251, -0.60250132058435035},
+           0.025785625319484591,
+           3},
+          {{-0.37825826408839247, -0.8375169320725403, 0.3943172252649334},
+           {0.91350189266276705, -0.40663898361111483, 0.012610674417434936},
+           0.034903504348500029,
+           6}}},
+    };
+    for (const Fork& f : forks) {
+        std::vector<KnotBranch> branches;
+        for (const Fork::Frame& frame : f.frames) {
+            KnotBranch b;
+            b.axis = frame.axis, b.e1 = frame.e1, b.e2 = glm::cross(frame.axis, frame.e1);
+            b.radius = frame.radius, b.vertices = frame.vertices;
+            branches.push_back(b);
+        }
+        KnotOptions options;
+        options.interval = f.interval;
+        KnotPatch sweep;
+        knot::SweepProof proof;
+        ASSERT_TRUE(knot::build_sweep_knot(f.centre, branches, options, 1.0, sweep, &proof));
+        EXPECT_TRUE(proof.slabs_proven);
+        EXPECT_TRUE(knot::patch_self_intersects(f.centre, branches, sweep, false));
+        EXPECT_TRUE(knot::sweep_self_intersects(f.centre, branches, sweep, proof));
+        const KnotPatch patch = knot::build_knot(f.centre, branches, options);
+        EXPECT_EQ(patch.kind, KnotKind::hull);
+        EXPECT_TRUE(patch.fell_back);
+        const Solid s = close_knot(f.centre, branches, patch);
+        const MeshCheck check = check_mesh(s.positions, s.triangles);
+        EXPECT_TRUE(check.contract_ok(1)) << check.summary();
+        EXPECT_EQ(check.self_intersections, 0);
+        // CGAL agrees that the sweep was really self-intersecting.
+        const Solid closed_sweep = close_knot(f.centre, branches, sweep);
+        EXPECT_GT(check_mesh(closed_sweep.positions, closed_sweep.triangles).self_intersections, 0);
+    }
+}
+
 TEST(Knot, RingsAreSharedExactly) {
     // ring_vertex is the one formula: the patch's ring vertices are the tube's, bit for bit.
     const std::vector<KnotBranch> branches = {branch({0, 0, -1}, 0.2, 8, 0.3),

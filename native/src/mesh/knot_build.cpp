@@ -16,10 +16,10 @@ namespace ramus::knot {
 
 namespace {
 
-// cos and sin of 2 pi k / n, computed by the very expressions ring_vertex would use, for the ring
-// sizes of ordinary resolutions, each size's row on its first use: a tree places its rings many
-// times over (patches, their checks, tubes), and the sine and cosine were most of a ring vertex's
-// cost.
+// cos and sin of 2 pi k / n for the ring sizes of ordinary resolutions, each size's row filled on
+// its first use by the same expressions as the untabled path (so both give the same doubles): a
+// tree places its rings many times over (patches, their checks, tubes), and the sine and cosine
+// were most of a ring vertex's cost.
 constexpr int tabled_ring_sizes = 64;
 class UnitCircles {
 public:

@@ -164,6 +164,10 @@ bool patch_triangles_self_intersect(const dvec3& centre, std::span<const KnotBra
 struct SweepProof {
     bool slabs_proven = false;
     std::vector<std::pair<std::int32_t, std::int32_t>> unproven;
+    // The finished patch's vertex positions the proof judged (patch_positions), kept for the
+    // local check on what it leaves; filled whenever slabs_proven.
+    PatchNumbering numbering;
+    std::vector<dvec3> position;
 };
 
 // The proof's test of one band between two parallel levels (planes across `s`): triangles
@@ -178,8 +182,9 @@ BandProof prove_band(std::span<const dvec3> position,
                      std::span<const char> apex_above, const dvec3& lower_kernel,
                      const dvec3& upper_kernel, const dvec3& s);
 
-// The local check a sweep needs: pairs within each unproven band when the slabs are proven,
-// every pair (patch_self_intersects) otherwise.
+// The local check a sweep needs: pairs within each unproven band (on the proof's positions) when
+// the slabs are proven, every pair (patch_self_intersects) otherwise. `patch` must be the one
+// build_sweep_knot made with `proof`.
 bool sweep_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
                            const KnotPatch& patch, const SweepProof& proof);
 
@@ -197,8 +202,11 @@ bool build_hull_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                      const KnotOptions& options, double radius_scale, KnotPatch& out,
                      std::span<const dvec3> free_points = {});
 
-// Does some triangle of the patch have an angle under `limit` (radians)?
+// Does some triangle of the patch have an angle under `limit` (radians)? The second form takes
+// the patch's positions already computed (patch_positions).
 bool patch_has_angle_below(const dvec3& centre, std::span<const KnotBranch> branches,
+                           const KnotPatch& patch, double limit);
+bool patch_has_angle_below(std::span<const dvec3> position, const PatchNumbering& numbering,
                            const KnotPatch& patch, double limit);
 
 // Edge flips inside the patch (never across a ring edge, no vertex moves) that raise the smaller

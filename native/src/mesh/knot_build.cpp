@@ -125,8 +125,11 @@ double hull_fit_scale(std::span<const KnotBranch> branches) {
     return scale;
 }
 
+// `proof`: filled when the sweep is tried; its positions are the returned patch's when that is
+// the sweep.
 KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
-                      const KnotOptions& options, std::span<const dvec3> free_points) {
+                      const KnotOptions& options, std::span<const dvec3> free_points,
+                      SweepProof& proof) {
     validate(branches, free_points);
     KnotPatch patch;
     if (!free_points.empty()) {
@@ -141,7 +144,6 @@ KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
         throw std::runtime_error("build_knot: the wrapped points do not fit");
     }
     if (options.allow_sweep && sweep_applies(branches, options)) {
-        SweepProof proof;
         if (build_sweep_knot(centre, branches, options, 1.0, patch, &proof) &&
             (!options.self_check || !sweep_self_intersects(centre, branches, patch, proof)))
             return patch;
@@ -166,9 +168,15 @@ KnotPatch build_patch(const dvec3& centre, std::span<const KnotBranch> branches,
 
 KnotPatch build_knot(const dvec3& centre, std::span<const KnotBranch> branches,
                      const KnotOptions& options, std::span<const dvec3> free_points) {
-    KnotPatch patch = build_patch(centre, branches, options, free_points);
-    // Only patches under the contract's 1 degree floor: both stages cost a local check.
-    if (options.improve_angles && patch_has_angle_below(centre, branches, patch, angle_floor)) {
+    SweepProof proof;
+    KnotPatch patch = build_patch(centre, branches, options, free_points, proof);
+    // Only patches under the contract's 1 degree floor: both stages cost a local check. A sweep
+    // brings its positions from its proof.
+    const bool positions_known = patch.kind == KnotKind::sweep && !proof.position.empty();
+    if (options.improve_angles &&
+        (positions_known
+             ? patch_has_angle_below(proof.position, proof.numbering, patch, angle_floor)
+             : patch_has_angle_below(centre, branches, patch, angle_floor))) {
         patch.smoothed = improve_patch_angles(centre, branches, patch);
         patch.remeshed = refine_patch_angles(centre, branches, patch);
     }

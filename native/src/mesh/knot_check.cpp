@@ -420,9 +420,9 @@ CheckScratch& check_scratch() {
     return scratch;
 }
 
-// Appends the triangle of points ia, ib, ic (ids into scratch.point).
-void add_triangle(CheckScratch& scratch, std::int64_t ia, std::int64_t ib, std::int64_t ic) {
-    const std::vector<dvec3>& point = scratch.point;
+// Appends the triangle of points ia, ib, ic (ids into `point`).
+void add_triangle(CheckScratch& scratch, std::span<const dvec3> point, std::int64_t ia,
+                  std::int64_t ib, std::int64_t ic) {
     scratch.triangles.push_back(make_triangle(point[static_cast<std::size_t>(ia)],
                                               point[static_cast<std::size_t>(ib)],
                                               point[static_cast<std::size_t>(ic)], ia, ib, ic));
@@ -506,7 +506,7 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
         band_triangles += 2 * static_cast<std::size_t>(branch.vertices);
     triangles.reserve(patch.triangles.size() + band_triangles);
     auto add = [&](std::int64_t ia, std::int64_t ib, std::int64_t ic) {
-        add_triangle(scratch, ia, ib, ic);
+        add_triangle(scratch, point, ia, ib, ic);
     };
     for (const auto& f : patch.triangles)
         add(id_of(f[0]), id_of(f[1]), id_of(f[2]));
@@ -522,26 +522,38 @@ bool patch_self_intersects(const dvec3& centre, std::span<const KnotBranch> bran
     return any_pair_intersects(scratch, next, certify_vertex_stars);
 }
 
-bool patch_triangles_self_intersect(const dvec3& centre, std::span<const KnotBranch> branches,
-                                    const KnotPatch& patch, std::size_t first, std::size_t end) {
+namespace {
+
+// Pairs among patch triangles [first, end) alone, on positions numbered by `numbering`. Pairs are
+// tested one by one: for a band's few triangles that is cheaper than certifying stars.
+bool range_self_intersects(std::span<const dvec3> position, const PatchNumbering& numbering,
+                           const KnotPatch& patch, std::size_t first, std::size_t end) {
     CheckScratch& scratch = check_scratch();
-    const PatchNumbering numbering = patch_positions(centre, branches, patch, scratch.point);
     scratch.triangles.clear();
     for (std::size_t t = first; t < std::min(end, patch.triangles.size()); ++t) {
         const auto& f = patch.triangles[t];
-        add_triangle(scratch, numbering.id(f[0]), numbering.id(f[1]), numbering.id(f[2]));
+        add_triangle(scratch, position, numbering.id(f[0]), numbering.id(f[1]), numbering.id(f[2]));
     }
-    return any_pair_intersects(scratch, static_cast<std::int64_t>(scratch.point.size()), false);
+    return any_pair_intersects(scratch, static_cast<std::int64_t>(position.size()), false);
+}
+
+} // namespace
+
+bool patch_triangles_self_intersect(const dvec3& centre, std::span<const KnotBranch> branches,
+                                    const KnotPatch& patch, std::size_t first, std::size_t end) {
+    std::vector<dvec3>& position = check_scratch().point;
+    const PatchNumbering numbering = patch_positions(centre, branches, patch, position);
+    return range_self_intersects(position, numbering, patch, first, end);
 }
 
 bool sweep_self_intersects(const dvec3& centre, std::span<const KnotBranch> branches,
                            const KnotPatch& patch, const SweepProof& proof) {
     if (!proof.slabs_proven) return patch_self_intersects(centre, branches, patch);
-    for (const auto& [first, end] : proof.unproven) {
-        if (patch_triangles_self_intersect(centre, branches, patch, static_cast<std::size_t>(first),
-                                           static_cast<std::size_t>(end)))
+    // The proof's positions are the finished patch's (the proof was computed on them).
+    for (const auto& [first, end] : proof.unproven)
+        if (range_self_intersects(proof.position, proof.numbering, patch,
+                                  static_cast<std::size_t>(first), static_cast<std::size_t>(end)))
             return true;
-    }
     return false;
 }
 

@@ -294,9 +294,14 @@ bool patch_has_angle_below(const dvec3& centre, std::span<const KnotBranch> bran
                            const KnotPatch& patch, double limit) {
     thread_local std::vector<dvec3> positions;
     const PatchNumbering numbering = patch_positions(centre, branches, patch, positions);
+    return patch_has_angle_below(positions, numbering, patch, limit);
+}
+
+bool patch_has_angle_below(std::span<const dvec3> position, const PatchNumbering& numbering,
+                           const KnotPatch& patch, double limit) {
     return mesh_detail::any_corner_below(
         patch.triangles.size(), std::tan(limit), [&](std::size_t t, std::size_t c) {
-            return positions[static_cast<std::size_t>(numbering.id(patch.triangles[t][c]))];
+            return position[static_cast<std::size_t>(numbering.id(patch.triangles[t][c]))];
         });
 }
 

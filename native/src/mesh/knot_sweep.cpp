@@ -843,10 +843,9 @@ bool build_sweep_knot(const dvec3& centre, std::span<const KnotBranch> branches,
         // The prisms beyond the split plane must be apart by more than rounding as well.
         *proof = SweepProof{};
         if (sweep.bridge_proven() && (h_split - h_sep) * clearance_rate > proof_margin * r_min) {
-            std::vector<dvec3> position;
-            const PatchNumbering numbering = patch_positions(centre, branches, patch, position);
+            proof->numbering = patch_positions(centre, branches, patch, proof->position);
             proof->slabs_proven =
-                sweep.prove_bands(centre, numbering, position,
+                sweep.prove_bands(centre, proof->numbering, proof->position,
                                   static_cast<std::size_t>(split_first), proof->unproven);
         }
         proof->unproven.emplace_back(split_first, split_end);

@@ -39,6 +39,8 @@ def parse_args(argv):
     src = p.add_mutually_exclusive_group()
     src.add_argument("--preset", help="built-in species id or name (see --list-presets)")
     src.add_argument("--grammar", help="grammar file (cpfg syntax)")
+    p.add_argument("--view", help="cpfg view file (default: the grammar's FILE.v beside it, "
+                   "as `ramus` finds it)")
     p.add_argument("--list-presets", action="store_true", help="print the species and exit")
     p.add_argument("--steps", type=int, default=None)
     p.add_argument("--seed", type=int, default=None)
@@ -116,6 +118,11 @@ def grow(args):
         except OSError as e:
             raise Failure("cannot read %s: %s" % (args.grammar, e))
         name, species_id, filename = os.path.splitext(os.path.basename(args.grammar))[0], "", args.grammar
+        sibling = os.path.splitext(args.grammar)[0] + ".v"
+        view = args.view or (sibling if os.path.isfile(sibling) else None)
+        if view:
+            options["view"] = view
+            print("ramus: view file %s" % view)
     else:
         s = find_species(args.preset)
         text, name, species_id, filename = "", s.label, s.id, s.id + ".l"
@@ -123,10 +130,16 @@ def grow(args):
     start = time.monotonic()
     try:
         tree = settings.grow(text, species_id or None, filename=filename, **options)
-    except ramus_module.GrammarError as e:
-        raise Failure(str(e), 2)
-    except ramus_module.LimitError as e:
-        raise Failure("limit reached: %s" % e, 3)
+    except Exception as e:
+        for line in settings.printed_lines(e):  # printed before the error
+            print(line, file=sys.stderr)
+        if isinstance(e, ramus_module.GrammarError):
+            raise Failure(str(e), 2)
+        if isinstance(e, ramus_module.LimitError):
+            raise Failure("limit reached: %s" % e, 3)
+        raise
+    for line in settings.printed_lines(tree):  # the grammar's printf
+        print(line, file=sys.stderr)
     for w in tree["warnings"]:
         print(w, file=sys.stderr)
     context = bpy.context

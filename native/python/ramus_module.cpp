@@ -422,8 +422,10 @@ struct CommonArgs {
     std::string filename = "<grammar>";
     std::string view; // `view=`: the cpfg view file's path (empty: none)
     ramus::DeriveOptions derive;
-    PyObject* cancel = nullptr;   // owned
-    PyObject* progress = nullptr; // owned
+    PyObject* cancel = nullptr;       // owned
+    PyObject* progress = nullptr;     // owned
+    PyObject* console = nullptr;      // owned: `console=`, called with each printf line
+    std::vector<std::string> printed; // the lines, collected while the GIL is released
     std::optional<std::uint64_t> max_nodes;
 
     CommonArgs() = default;
@@ -432,6 +434,7 @@ struct CommonArgs {
     ~CommonArgs() {
         Py_XDECREF(cancel);
         Py_XDECREF(progress);
+        Py_XDECREF(console);
     }
 
     // Points the core's Control at the Cancel object(s); resets the progress counter.
@@ -444,6 +447,28 @@ struct CommonArgs {
             p->progress.store(0, std::memory_order_relaxed);
             derive.control.progress = &p->progress;
         }
+        if (console != nullptr) {
+            std::vector<std::string>* lines = &printed;
+            derive.console = [lines](const std::string& line) { lines->push_back(line); };
+        }
+    }
+
+    // Hands the collected printf lines to `console=` in order, on the calling thread (the GIL
+    // held): after the core returns, so a slow or raising callback cannot stall or break it.
+    // False with the callback's exception set.
+    bool flush_console() {
+        if (console == nullptr) return true;
+        for (const std::string& line : printed) {
+            PyObject* text =
+                PyUnicode_DecodeUTF8(line.data(), static_cast<Py_ssize_t>(line.size()), "replace");
+            PyObject* r =
+                text != nullptr ? PyObject_CallFunctionObjArgs(console, text, nullptr) : nullptr;
+            Py_XDECREF(text);
+            if (r == nullptr) return false;
+            Py_DECREF(r);
+        }
+        printed.clear();
+        return true;
     }
 };
 
@@ -462,6 +487,7 @@ struct RawCommon {
     PyObject* max_printed_lines = Py_None;
     PyObject* cancel = Py_None;
     PyObject* progress = Py_None;
+    PyObject* console = Py_None;
 };
 
 bool convert_common(ModuleState* st, const RawCommon& raw, CommonArgs& args) {
@@ -483,9 +509,28 @@ bool convert_common(ModuleState* st, const RawCommon& raw, CommonArgs& args) {
         !to_cancel(st, raw.cancel, "cancel", args.cancel) ||
         !to_cancel(st, raw.progress, "progress", args.progress))
         return false;
+    if (raw.console != Py_None) {
+        if (PyCallable_Check(raw.console) == 0) {
+            PyErr_SetString(PyExc_TypeError, "console must be a callable taking one str, or None");
+            return false;
+        }
+        args.console = Py_NewRef(raw.console);
+    }
     if (steps) args.derive.steps = static_cast<std::uint32_t>(*steps);
     args.connect();
     return true;
+}
+
+// After the core's work: its printf lines to `console=`, then its failure raised. False with an
+// exception set when either failed (the core's failure wins over the callback's exception).
+bool after_core(ModuleState* st, CommonArgs& common, const Failure& failure) {
+    const bool printed = common.flush_console();
+    if (failure.kind != Failure::Kind::none) {
+        if (!printed) PyErr_Clear();
+        raise(st, failure);
+        return false;
+    }
+    return printed;
 }
 
 bool take_text(const char* text, Py_ssize_t length, const char* filename, CommonArgs& args,
@@ -916,6 +961,7 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
                                      "lod",
                                      "lod_budget",
                                      "view",
+                                     "console",
                                      nullptr};
     const char* text = nullptr;
     Py_ssize_t length = 0;
@@ -937,14 +983,14 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
     const char* view = nullptr;
     RawCommon raw;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwargs, "s#|$OOipOOOOOOOOOOOOOspipppOpOOiOz:grow", const_cast<char**>(keywords),
+            args, kwargs, "s#|$OOipOOOOOOOOOOOOOspipppOpOOiOzO:grow", const_cast<char**>(keywords),
             &text, &length, &raw.steps, &raw.seed, &resolution, &refine, &interval, &width_scale,
             &raw.max_modules, &raw.max_parameters, &raw.max_steps, &raw.max_expression_depth,
             &raw.max_branch_depth, &raw.max_nodes, &max_triangles, &raw.max_polygons,
             &raw.max_instances, &raw.cancel, &raw.progress, &filename, &edges, &threads,
             &realize_instances, &diagnostics, &uvs, &bark_tile_width, &wind,
-            &raw.max_block_instructions, &raw.max_printed_lines, &lod, &lod_budget,
-            &view))
+            &raw.max_block_instructions, &raw.max_printed_lines, &lod, &lod_budget, &view,
+            &raw.console))
         return nullptr;
 
     CommonArgs common;
@@ -986,7 +1032,7 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
     PyThreadState* thread = PyEval_SaveThread();
     guarded(failure, [&] { grow_work(common, options, lod_options, result); });
     PyEval_RestoreThread(thread);
-    if (failure.kind != Failure::Kind::none) return raise(st, failure);
+    if (!after_core(st, common, failure)) return nullptr;
     return result_dict(st, result);
 }
 
@@ -1023,6 +1069,7 @@ PyObject* skeleton(PyObject* module, PyObject* args, PyObject* kwargs) {
                                      "max_block_instructions",
                                      "max_printed_lines",
                                      "view",
+                                     "console",
                                      nullptr};
     const char* text = nullptr;
     Py_ssize_t length = 0;
@@ -1031,11 +1078,11 @@ PyObject* skeleton(PyObject* module, PyObject* args, PyObject* kwargs) {
     const char* view = nullptr;
     RawCommon raw;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwargs, "s#|$OOOOOOOOOOOOOsOOz:skeleton", const_cast<char**>(keywords), &text,
+            args, kwargs, "s#|$OOOOOOOOOOOOOsOOzO:skeleton", const_cast<char**>(keywords), &text,
             &length, &raw.steps, &raw.seed, &width_scale, &raw.max_modules, &raw.max_parameters,
             &raw.max_steps, &raw.max_expression_depth, &raw.max_branch_depth, &raw.max_nodes,
             &raw.max_polygons, &raw.max_instances, &raw.cancel, &raw.progress, &filename,
-            &raw.max_block_instructions, &raw.max_printed_lines, &view))
+            &raw.max_block_instructions, &raw.max_printed_lines, &view, &raw.console))
         return nullptr;
     CommonArgs common;
     if (!take_text(text, length, filename, common, view) || !convert_common(st, raw, common))
@@ -1071,7 +1118,7 @@ PyObject* skeleton(PyObject* module, PyObject* args, PyObject* kwargs) {
         }
     });
     PyEval_RestoreThread(thread);
-    if (failure.kind != Failure::Kind::none) return raise(st, failure);
+    if (!after_core(st, common, failure)) return nullptr;
 
     PyObject* d = PyDict_New();
     if (d == nullptr) return nullptr;
@@ -1112,6 +1159,7 @@ PyObject* derive(PyObject* module, PyObject* args, PyObject* kwargs) {
                                      "max_block_instructions",
                                      "max_printed_lines",
                                      "view",
+                                     "console",
                                      nullptr};
     const char* text = nullptr;
     Py_ssize_t length = 0;
@@ -1120,10 +1168,11 @@ PyObject* derive(PyObject* module, PyObject* args, PyObject* kwargs) {
     const char* view = nullptr;
     RawCommon raw;
     if (!PyArg_ParseTupleAndKeywords(
-            args, kwargs, "s#|$OOpOOOOOOOsOOz:derive", const_cast<char**>(keywords), &text, &length,
-            &raw.steps, &raw.seed, &drawn, &raw.max_modules, &raw.max_parameters, &raw.max_steps,
-            &raw.max_expression_depth, &raw.max_branch_depth, &raw.cancel, &raw.progress, &filename,
-            &raw.max_block_instructions, &raw.max_printed_lines, &view))
+            args, kwargs, "s#|$OOpOOOOOOOsOOzO:derive", const_cast<char**>(keywords), &text,
+            &length, &raw.steps, &raw.seed, &drawn, &raw.max_modules, &raw.max_parameters,
+            &raw.max_steps, &raw.max_expression_depth, &raw.max_branch_depth, &raw.cancel,
+            &raw.progress, &filename, &raw.max_block_instructions, &raw.max_printed_lines, &view,
+            &raw.console))
         return nullptr;
     CommonArgs common;
     if (!take_text(text, length, filename, common, view) || !convert_common(st, raw, common))
@@ -1143,7 +1192,7 @@ PyObject* derive(PyObject* module, PyObject* args, PyObject* kwargs) {
         }
     });
     PyEval_RestoreThread(thread);
-    if (failure.kind != Failure::Kind::none) return raise(st, failure);
+    if (!after_core(st, common, failure)) return nullptr;
     return to_str(word);
 }
 
@@ -1235,7 +1284,7 @@ PyMethodDef module_methods[] = {
      "     progress=None, filename='<grammar>', edges=False, threads=0,\n"
      "     realize_instances=False, stats=True, uvs=True, bark_tile_width=None,\n"
      "     wind=True, max_block_instructions=None, max_printed_lines=None, lod=0,\n"
-     "     lod_budget=None, view=None)\n--\n\n"
+     "     lod_budget=None, view=None, console=None)\n--\n\n"
      "Grows one tree from cpfg grammar text. Returns a dict: positions (array 'f', x y z per\n"
      "vertex), triangles (array 'i', 3 vertex indices each), radius/distance (array 'f') and\n"
      "branch_order (array 'i') per vertex, triangle_colours (array 'i', the colour index\n"
@@ -1285,6 +1334,10 @@ PyMethodDef module_methods[] = {
      "dict id -> surface dict (as surfaces() gives) of its `surface:` declarations, which\n"
      "instances use before the built-in ones ({} without a view). Its errors are GrammarError\n"
      "naming the view file's (or the named file's) line and column.\n"
+     "console: where the grammar's printf lines go: None, standard error (as `ramus` prints\n"
+     "them); a callable, called with each line (str, no newline) in order, on the calling\n"
+     "thread once the core has finished (also when it then raises: the lines printed before\n"
+     "the error come first). At most max_printed_lines lines, then one that counts the rest.\n"
      "Raises GrammarError, LimitError, CancelledError, ValueError, MemoryError."},
     {"surfaces", surfaces, METH_NOARGS,
      "surfaces()\n--\n\n"
@@ -1299,15 +1352,16 @@ PyMethodDef module_methods[] = {
      "skeleton(grammar, *, steps=None, seed=None, width_scale=None, max_modules=None, ...,\n"
      "         max_nodes=None, max_polygons=None, max_instances=None, cancel=None,\n"
      "         progress=None,\n"
-     "         filename='<grammar>', view=None)\n--\n\n"
+     "         filename='<grammar>', view=None, console=None)\n--\n\n"
      "The turtle's node tree, before meshing: a dict of positions (array 'f', x y z per node),\n"
      "parents (array 'i', -1 for a piece's root), radius (array 'f'), branch_order (array 'i'),\n"
      "colour (array 'i', the colour index `;` `,` of each node's segment), node_count, warnings, "
-     "steps, seed, modules. A node's segment runs from its parent to it."},
+     "steps, seed, modules. A node's segment runs from its parent to it. console: as grow()'s."},
     {"derive", as_cfunction(derive), METH_VARARGS | METH_KEYWORDS,
      "derive(grammar, *, steps=None, seed=None, drawn=False, ..., filename='<grammar>',\n"
-     "       view=None)\n--\n\n"
-     "The derived word as `ramus derive` prints it (after the homomorphism when drawn)."},
+     "       view=None, console=None)\n--\n\n"
+     "The derived word as `ramus derive` prints it (after the homomorphism when drawn).\n"
+     "console: as grow()'s (the printf lines)."},
     {"check", as_cfunction(check), METH_VARARGS | METH_KEYWORDS,
      "check(grammar, *, filename='<grammar>', view=None)\n--\n\n"
      "Parses the grammar: raises GrammarError, or returns the list of warnings."},

@@ -114,6 +114,41 @@ def new_tree(**props):
     return made[0]
 
 
+def manifold_defects(mesh):
+    """(boundary edges, non-manifold edges, non-manifold vertices) of `mesh`, by bmesh: all 0
+    for a closed 2-manifold."""
+    import bmesh  # after bpy (module mode)
+    bm = bmesh.new()
+    try:
+        bm.from_mesh(mesh)
+        return (sum(1 for e in bm.edges if e.is_boundary),
+                sum(1 for e in bm.edges if not e.is_manifold),
+                sum(1 for v in bm.verts if not v.is_manifold))
+    finally:
+        bm.free()
+
+
+def operator_reports(call):
+    """(what `call()` returned or the exception it raised, the reports its operators printed):
+    Blender writes a bpy.ops call's INFO and WARNING reports to standard output ("Info: ..."),
+    in the app and the wheels alike, so they are read back from file descriptor 1."""
+    import tempfile
+    with tempfile.TemporaryFile(mode="w+") as captured:
+        sys.stdout.flush()
+        saved = os.dup(1)
+        os.dup2(captured.fileno(), 1)
+        try:
+            result = call()
+        except Exception as exc:  # handed back, with what was printed before it
+            result = exc
+        finally:
+            sys.stdout.flush()
+            os.dup2(saved, 1)
+            os.close(saved)
+        captured.seek(0)
+        return result, captured.read()
+
+
 def skip_all(name, reason):
     """Ends a script whose whole subject this Blender lacks (CTest shows it as skipped)."""
     print("%s: %s: skipped: %s" % (label(), name, reason))

@@ -67,16 +67,14 @@ def coords(mesh):
 
 
 def check_closed_manifold(test, mesh):
+    boundary, nonmanifold_edges, nonmanifold_verts = blender_test.manifold_defects(mesh)
+    test.assertEqual(boundary, 0, "boundary edges: the mesh is not closed")
+    test.assertEqual(nonmanifold_edges, 0, "non-manifold edges")
+    test.assertEqual(nonmanifold_verts, 0, "non-manifold vertices")
     bm = bmesh.new()
     try:
         bm.from_mesh(mesh)
         test.assertGreater(len(bm.faces), 0)
-        boundary = sum(1 for e in bm.edges if e.is_boundary)
-        nonmanifold_edges = sum(1 for e in bm.edges if not e.is_manifold)
-        nonmanifold_verts = sum(1 for v in bm.verts if not v.is_manifold)
-        test.assertEqual(boundary, 0, "boundary edges: the mesh is not closed")
-        test.assertEqual(nonmanifold_edges, 0, "non-manifold edges")
-        test.assertEqual(nonmanifold_verts, 0, "non-manifold vertices")
         test.assertTrue(all(len(f.verts) == 3 for f in bm.faces))
         test.assertTrue(all(f.calc_area() > 0.0 for f in bm.faces[:1000]))
     finally:
@@ -441,6 +439,37 @@ class InstalledAddonTest(unittest.TestCase):
         bpy.ops.ramus.generate(update=False)
         self.assertEqual(scene.ramus.error, "")
         self.assertIn("triangles", scene.ramus.stats)
+
+    def test_printf_reaches_the_info_log(self):
+        # A grammar's printf lines are the operator's INFO reports (Blender's Info log), in
+        # order, also when growing then fails; the core's line limit holds.
+        scene = bpy.context.scene
+        text = bpy.data.texts.new("printing.l")
+        self.addCleanup(bpy.data.texts.remove, text)
+        text.from_string("Start: { n = 0; }\n"
+                         "End: { printf(\"made %d\\n\", n); }\n"
+                         "axiom: A(0)\n"
+                         "A(i) : { printf(\"step %d\\n\", i); n = n + 1; } * --> F A(i + 1)\n")
+        scene.ramus.text, scene.ramus.steps = text, 3
+        self.addCleanup(setattr, scene.ramus, "steps", -1)
+        result, output = blender_test.operator_reports(
+            lambda: bpy.ops.ramus.generate(update=False))
+        self.assertEqual(result, {'FINISHED'}, scene.ramus.error)
+        lines = [l for l in output.splitlines() if "printf: " in l]
+        self.assertEqual([l.split("printf: ", 1)[1] for l in lines],
+                         ["step 0", "step 1", "step 2", "made 3"])
+        self.assertTrue(all(l.startswith("Info: ") for l in lines), lines)
+        # Printed, then a limit: the lines come before the error, and no tree is made.
+        text.from_string("axiom: A(0)\n"
+                         "A(i) : { printf(\"at %d\\n\", i); while (i > 1) i = i; } * --> A(i + 1)\n")
+        before = counts()
+        result, output = blender_test.operator_reports(
+            lambda: bpy.ops.ramus.generate(update=False))
+        self.assertIsInstance(result, RuntimeError)
+        self.assertIn("max_block_instructions", str(result).lower().replace(" ", "_"))
+        self.assertEqual(counts(), before)
+        self.assertEqual([l.split("printf: ", 1)[1] for l in output.splitlines()
+                          if "printf: " in l], ["at 0", "at 1", "at 2"])
 
     def test_preset_save_and_load_round_trip(self):
         presets = sub("blender.presets")

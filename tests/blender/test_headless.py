@@ -11,6 +11,7 @@ which compare_trees.py compares across Blender versions.
 import hashlib
 import json
 import os
+import re
 import shutil
 import struct
 import subprocess
@@ -23,6 +24,7 @@ import blender_test  # noqa: E402  (imports bpy)
 import bpy  # noqa: E402
 
 SCRIPT, ZIP, OUT = (blender_test.ARGS + ["", "", ""])[:3]
+DATA = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "data")
 SHOW_DEPRECATIONS = "import warnings; warnings.simplefilter('always', DeprecationWarning)"
 
 
@@ -281,6 +283,54 @@ class HeadlessTest(unittest.TestCase):
         red = sum(1 for r, g, b in rgb if r > 2.0 * g and r > 2.0 * b)
         self.assertGreater(green, 200, "too few green pixels: leaves missing or not green")
         self.assertGreater(red, 10, "too few red pixels: petals missing or not coloured")
+
+    def test_vlab_model_with_view_file_renders(self):
+        """tests/data/vlab/meadow_herb.l uses macros, statement blocks, a query module, and a
+        view file beside it with a function and a .s surface: it derives, meshes and renders,
+        and its End: block's printf reaches the script's console."""
+        grammar = os.path.join(DATA, "vlab", "meadow_herb.l")
+        paths = {ext: os.path.join(OUT, "meadow_herb." + ext) for ext in ("blend", "png")}
+        r = grow("--grammar", grammar, "--out", paths["blend"], "--render", paths["png"],
+                 "--samples", "4", "--size", "160")
+        self.assertEqual(r.returncode, 0, r.stderr[-3000:])
+        self.assertIn("view file %s" % os.path.splitext(grammar)[0] + ".v", r.stdout)
+        # The grammar counts what it makes in its blocks and prints it at the end ...
+        printed = re.search(r"meadow herb: (\d+) internodes, (\d+) leaves, (\d+) flowers",
+                            r.stderr)
+        self.assertIsNotNone(printed, r.stderr[-3000:])
+        internodes, leaves, flowers = map(int, printed.groups())
+        self.assertGreater(internodes, 3)
+        # ... and the saved tree has what it counted: an instance of the view file's surface L
+        # per leaf, a flower centre (@O, a sphere) per flower, five petals round each.
+        bpy.ops.wm.open_mainfile(filepath=paths["blend"])
+        tree = next(o for o in bpy.data.objects if "ramus_tree" in o)
+        points = next(o for o in bpy.data.objects if o.get("ramus_points_of") == tree.name)
+        names = list(points["ramus_surface_names"])
+        surface = array('i', [0]) * len(points.data.vertices)
+        points.data.attributes["surface"].data.foreach_get("value", surface)
+        count = {name: sum(1 for k in surface if names[k] == name) for name in names}
+        self.assertEqual(count.get("L"), leaves)
+        self.assertEqual(count.get("sphere"), flowers)
+        self.assertEqual(count.get("p"), 5 * flowers)
+        # L is drawn with the .s patches, not the built-in leaf: its shape object holds them.
+        shape = next(o for o in bpy.data.objects if o.get("ramus_surface") == "L")
+        self.assertGreater(len(shape.data.polygons), 0)
+        self.assertEqual(blender_test.manifold_defects(tree.data), (0, 0, 0))
+        # The function tapers the stem: the widest radius is at the base, several times the
+        # narrowest (the taper's 0.30 -> 0.04).
+        radius = array('f', [0.0]) * len(tree.data.vertices)
+        tree.data.attributes["radius"].data.foreach_get("value", radius)
+        self.assertGreater(max(radius), 3 * min(radius))
+        image = bpy.data.images.load(paths["png"])
+        try:
+            pixels = list(image.pixels)
+        finally:
+            bpy.data.images.remove(image)
+        rgb = [pixels[i:i + 3] for i in range(0, len(pixels), 4)]
+        green = sum(1 for r_, g, b in rgb if g > 1.3 * r_ and g > 1.3 * b)
+        red = sum(1 for r_, g, b in rgb if r_ > 2.0 * g and r_ > 2.0 * b)
+        self.assertGreater(green, 30, "too few green pixels: the leaves are missing")
+        self.assertGreater(red, 5, "too few red pixels: the petals are missing")
 
     def test_bare_python_route(self):
         """Under a wheel the script runs as `python grow_tree.py ARGS`, without the "--"."""

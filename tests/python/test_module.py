@@ -308,6 +308,43 @@ class ModuleTest(unittest.TestCase):
         self.assertEqual(_ramus.derive("Start: { n = 4; }\naxiom: A(n)\n", max_printed_lines=0),
                          "A(4)")
 
+    def test_printf_console(self):
+        # console= gets the printf lines in order (Start:, then the productions' blocks per
+        # step, then End:) in every call that derives; the limit's last line counts the rest.
+        counting = ("Start: { n = 0; printf(\"start\\n\"); }\n"
+                    "End: { printf(\"end %d\\n\", n); }\n"
+                    "axiom: A(0)\n"
+                    "A(i) : { printf(\"step %d\\n\", i); n = i + 1; } * --> A(i + 1)\n")
+        expected = ["start", "step 0", "step 1", "step 2", "end 3"]
+        for call in (_ramus.grow, _ramus.skeleton, _ramus.derive):
+            with self.subTest(call=call.__name__):
+                lines = []
+                call(counting, steps=3, console=lines.append)
+                self.assertEqual(lines, expected)
+                lines = []
+                call(counting, steps=3, console=lines.append, max_printed_lines=2)
+                self.assertEqual(lines[:2], expected[:2])
+                self.assertEqual(len(lines), 3)
+                self.assertIn("3 more printf lines", lines[2])
+                self.assertIn("max_printed_lines", lines[2])
+        with self.assertRaises(TypeError):
+            _ramus.derive(counting, console="stderr")
+
+        # The lines printed before a failure arrive before the error is raised.
+        failing = ("axiom: A(0)\n"
+                   "A(i) : { printf(\"at %d\\n\", i); j = 0; while (i > 1) j = j + 1; }"
+                   " * --> A(i + 1)\n")
+        lines = []
+        with self.assertRaises(_ramus.LimitError):
+            _ramus.grow(failing, steps=5, console=lines.append, max_block_instructions=10_000)
+        self.assertEqual(lines, ["at 0", "at 1", "at 2"])
+
+        # A callback that raises: its exception, after the core has finished.
+        def refuse(line):
+            raise KeyError(line)
+        with self.assertRaises(KeyError):
+            _ramus.grow(counting, steps=1, console=refuse)
+
     def test_deterministic(self):
         a = _ramus.grow(STOCHASTIC, steps=3, seed=11)
         b = _ramus.grow(STOCHASTIC, steps=3, seed=11)

@@ -116,9 +116,11 @@ class MESH_OT_ramus_tree_add(bpy.types.Operator, object_utils.AddObjectHelper):
             tree = settings.grow(self.grammar, self.species, limits=_limits(context),
                                  lod=self.lod_levels, **_options(self))
         except Exception as exc:  # grammar, limit, missing module: report, make nothing
+            report_printed(self, exc)
             message, _line = settings.describe_error(exc)
             self.report({'ERROR'}, message)
             return {'CANCELLED'}
+        report_printed(self, tree)
         obj = build_object(context, tree, name=species.BY_ID[self.species].label
                            if not self.grammar.strip() else "Tree",
                            smooth=self.smooth, decimate=self.decimate_ratio,
@@ -146,6 +148,12 @@ class MESH_OT_ramus_tree_add(bpy.types.Operator, object_utils.AddObjectHelper):
         for warning in tree_warnings(tree, obj):
             self.report({'WARNING'}, warning)
         return {'FINISHED'}
+
+
+def report_printed(operator, tree_or_error):
+    """The grammar's printf lines into Blender's Info log (the core caps how many)."""
+    for line in settings.printed_lines(tree_or_error):
+        operator.report({'INFO'}, "printf: " + line)
 
 
 def tree_warnings(tree, obj):
@@ -236,6 +244,7 @@ class RAMUS_OT_generate(bpy.types.Operator):
 
     def _finish(self, context, tree, error):
         props = context.scene.ramus
+        report_printed(self, error if error is not None else tree)
         if error is not None:
             message, line = settings.describe_error(error)
             props.error, props.error_line = message, line

@@ -46,7 +46,25 @@ def grow(grammar="", species_id=species.DEFAULT, filename=None, **options):
     # edges=True: the core numbers the edges too, so fill_mesh skips Blender's calc_edges.
     # stats=False: the add-on shows none of the diagnostics (collisions, triangle quality,
     # fidelity), so it does not pay for them; the mesh is the same.
-    return ramus.grow(text, edges=True, stats=False, **grow_kwargs(filename=filename, **options))
+    # console: the grammar's printf lines are kept in order for the caller to show (the add-on:
+    # Blender's Info log; the headless script: standard error); they are the result's "printed",
+    # or the raised exception's when growing failed after printing.
+    printed = []
+    try:
+        tree = ramus.grow(text, edges=True, stats=False, console=printed.append,
+                          **grow_kwargs(filename=filename, **options))
+    except Exception as exc:
+        exc.printed = printed
+        raise
+    tree["printed"] = printed
+    return tree
+
+
+def printed_lines(tree_or_error):
+    """The grammar's printf lines that grow() kept, from its result or its exception."""
+    if isinstance(tree_or_error, dict):
+        return tree_or_error.get("printed", [])
+    return getattr(tree_or_error, "printed", [])
 
 
 def describe_error(exc):

@@ -3,9 +3,11 @@
 #include "mesh/mesh_check.hpp"
 #include "mesh/mesh_test_util.hpp"
 #include "ramus/pipeline.hpp"
+#include "ramus/view.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -66,6 +68,41 @@ INSTANTIATE_TEST_SUITE_P(Abop, GrammarTrees,
                                            Case{"abop_2_6a.l", 10, 1.0},
                                            Case{"stochastic_tree.l", 6, 1.0},
                                            Case{"fig_1_24c.l", 4, 0.1}));
+
+// tests/data/vlab/meadow_herb.l with the view file beside it (macros, statement blocks, ?P,
+// func() of a .func, ~L of a .s): one closed mesh by both methods, and a leaf instance drawn
+// with the view file's surface for every ~L in the derived word.
+TEST(VlabModel, MeadowHerbWithItsViewFileMeetsTheContract) {
+    const std::string folder = std::string(RAMUS_TEST_DATA) + "/vlab/";
+    std::ifstream in(folder + "meadow_herb.l", std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    ASSERT_FALSE(text.str().empty());
+    SourceOptions source;
+    source.view = std::make_shared<const View>(read_view(folder + "meadow_herb.v"));
+    const Grammar grammar = Grammar::parse(text.str(), "meadow_herb.l", nullptr, Limits{}, source);
+    for (bool refine : {true, false}) {
+        GrowOptions options;
+        options.refine = refine;
+        const Tree tree = grow(grammar, options);
+        ASSERT_GE(tree.stats.knots, 1u) << "the side shoot makes a knot";
+        const MeshCheck check = check_mesh(tree.mesh.positions, tree.mesh.triangles);
+        EXPECT_TRUE(check.contract_ok(tree.skeleton.roots().size()))
+            << (refine ? "refined: " : "direct: ") << check.summary();
+        EXPECT_TRUE(tree.derivation.stopped) << "EndEach: stops it once both apices flowered";
+        const std::string word = format_word(tree.derivation.word, grammar.symbols());
+        std::size_t leaves = 0;
+        for (std::size_t at = word.find("~L("); at != std::string::npos;
+             at = word.find("~L(", at + 1))
+            ++leaves;
+        const auto& instances = tree.skeleton.instances;
+        EXPECT_GT(leaves, 3u);
+        EXPECT_EQ(static_cast<std::size_t>(
+                      std::count_if(instances.begin(), instances.end(),
+                                    [](const Instance& i) { return i.surface == "L"; })),
+                  leaves);
+    }
+}
 
 TEST(Grow, StatsJsonHasEveryField) {
     const Grammar grammar = Grammar::parse(read("abop_2_6a.l"), "abop_2_6a.l");

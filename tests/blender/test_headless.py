@@ -162,6 +162,18 @@ def expected_triangles():
     return len(tree.data.polygons), len(leaves.data.polygons), instanced
 
 
+def green_and_red_pixels(png):
+    """How many pixels of a render are clearly green (leaves) and clearly red (petals)."""
+    image = bpy.data.images.load(png)
+    try:
+        pixels = list(image.pixels)
+    finally:
+        bpy.data.images.remove(image)
+    rgb = [pixels[i:i + 3] for i in range(0, len(pixels), 4)]
+    return (sum(1 for r, g, b in rgb if g > 1.3 * r and g > 1.3 * b),
+            sum(1 for r, g, b in rgb if r > 2.0 * g and r > 2.0 * b))
+
+
 def sha256(values):
     return hashlib.sha256(values.tobytes()).hexdigest()
 
@@ -272,15 +284,8 @@ class HeadlessTest(unittest.TestCase):
             obj.data.calc_loop_triangles()
             triangles += len(obj.data.loop_triangles)
         self.assertEqual(triangles, total)
-        # The render shows green leaves and red petals (sRGB pixels, clearly dominated).
-        image = bpy.data.images.load(paths["leafy.png"])
-        try:
-            pixels = list(image.pixels)
-        finally:
-            bpy.data.images.remove(image)
-        rgb = [pixels[i:i + 3] for i in range(0, len(pixels), 4)]
-        green = sum(1 for r, g, b in rgb if g > 1.3 * r and g > 1.3 * b)
-        red = sum(1 for r, g, b in rgb if r > 2.0 * g and r > 2.0 * b)
+        # The render shows green leaves and red petals.
+        green, red = green_and_red_pixels(paths["leafy.png"])
         self.assertGreater(green, 200, "too few green pixels: leaves missing or not green")
         self.assertGreater(red, 10, "too few red pixels: petals missing or not coloured")
 
@@ -321,14 +326,7 @@ class HeadlessTest(unittest.TestCase):
         radius = array('f', [0.0]) * len(tree.data.vertices)
         tree.data.attributes["radius"].data.foreach_get("value", radius)
         self.assertGreater(max(radius), 3 * min(radius))
-        image = bpy.data.images.load(paths["png"])
-        try:
-            pixels = list(image.pixels)
-        finally:
-            bpy.data.images.remove(image)
-        rgb = [pixels[i:i + 3] for i in range(0, len(pixels), 4)]
-        green = sum(1 for r_, g, b in rgb if g > 1.3 * r_ and g > 1.3 * b)
-        red = sum(1 for r_, g, b in rgb if r_ > 2.0 * g and r_ > 2.0 * b)
+        green, red = green_and_red_pixels(paths["png"])
         self.assertGreater(green, 30, "too few green pixels: the leaves are missing")
         self.assertGreater(red, 5, "too few red pixels: the petals are missing")
 

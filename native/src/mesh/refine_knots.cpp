@@ -2,76 +2,35 @@
 // built on threads (knot.hpp builds each one), the rings moved onto them, and (step 6) the
 // patches' triangles in mesh indices.
 #include "mesh/mesher.hpp"
+#include "mesh/parallel.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdint>
-#include <exception>
-#include <functional>
 #include <stdexcept>
-#include <system_error>
-#include <thread>
 
 namespace ramus::mesh_detail {
 
 namespace {
 
 // Builds every knot's patch into its own slot, on options.threads threads (0: one per hardware
-// thread) taking knots in small chunks: the result does not depend on the thread count or on
-// which thread built what. Returns per knot whether a construction fitted (build_knot threw
-// nothing); out-of-memory and cancellation are rethrown on the calling thread.
+// thread): the result does not depend on the thread count or on which thread built what.
+// Returns per knot whether a construction fitted (build_knot threw nothing); out-of-memory and
+// cancellation are rethrown on the calling thread. Chunks of up to sixteen knots (hull knots
+// cost several sweeps: one chunk could otherwise hold up the rest).
 std::vector<char> build_patches(std::vector<BuiltPatch>& inputs,
                                 const knot::KnotOptions& knot_options, const MeshOptions& options) {
     std::vector<char> ok(inputs.size(), 0);
-    std::atomic<std::size_t> next_chunk{0};
-    std::atomic<bool> stop{false};
-    unsigned threads = options.threads > 0 ? static_cast<unsigned>(options.threads)
-                                           : std::max(1u, std::thread::hardware_concurrency());
-    // Chunks of up to sixteen knots, smaller on small trees so that every thread gets several
-    // (hull knots cost several sweeps: one chunk could otherwise hold up the rest).
-    const std::size_t chunk = std::clamp<std::size_t>(inputs.size() / (8 * threads), 1, 16);
-    auto work = [&](std::exception_ptr& failure) {
+    for_each_item(inputs.size(), options.threads, options.control, 16, [&](std::size_t k) {
+        BuiltPatch& built = inputs[k];
         try {
-            for (;;) {
-                const std::size_t first = next_chunk.fetch_add(chunk, std::memory_order_relaxed);
-                if (first >= inputs.size() || stop.load(std::memory_order_relaxed)) return;
-                if (options.control.cancelled()) throw CancelledError();
-                for (std::size_t k = first; k < std::min(first + chunk, inputs.size()); ++k) {
-                    BuiltPatch& built = inputs[k];
-                    try {
-                        built.patch = knot::build_knot(built.centre, built.branches, knot_options,
-                                                       built.free_points);
-                        ok[k] = 1;
-                    } catch (const std::invalid_argument&) {
-                    } catch (const std::runtime_error&) {
-                    }
-                }
-            }
-        } catch (...) {
-            failure = std::current_exception();
-            stop.store(true, std::memory_order_relaxed);
+            built.patch =
+                knot::build_knot(built.centre, built.branches, knot_options, built.free_points);
+            ok[k] = 1;
+        } catch (const std::invalid_argument&) {
+        } catch (const std::runtime_error&) {
         }
-    };
-    // No more threads than chunks.
-    threads = static_cast<unsigned>(
-        std::clamp<std::size_t>((inputs.size() + chunk - 1) / chunk, 1, threads));
-    std::vector<std::exception_ptr> failures(threads);
-    {
-        std::vector<std::thread> helpers;
-        helpers.reserve(threads - 1);
-        try {
-            for (unsigned t = 1; t < threads; ++t)
-                helpers.emplace_back(work, std::ref(failures[t]));
-        } catch (const std::system_error&) {
-            // No more threads to be had: the ones started and this one do the work.
-        }
-        work(failures[0]);
-        for (std::thread& helper : helpers)
-            helper.join();
-    }
-    for (const std::exception_ptr& failure : failures)
-        if (failure) std::rethrow_exception(failure);
+    });
     return ok;
 }
 

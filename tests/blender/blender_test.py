@@ -114,6 +114,51 @@ def new_tree(**props):
     return made[0]
 
 
+def closed_manifold(mesh):
+    """(boundary edges, non-manifold edges, non-manifold vertices) of a mesh, by bmesh."""
+    import bmesh  # after bpy (imported above), as the bpy module requires
+    bm = bmesh.new()
+    try:
+        bm.from_mesh(mesh)
+        return (sum(1 for e in bm.edges if e.is_boundary),
+                sum(1 for e in bm.edges if not e.is_manifold),
+                sum(1 for v in bm.verts if not v.is_manifold))
+    finally:
+        bm.free()
+
+
+class RecordingLayout:
+    """Stands in for a panel's layout in background mode (no window): records each `prop` as
+    "prop TYPE.NAME" (checking the property exists) and each `text=` given, and returns another
+    recording layout from every call, so a panel's draw can run and be checked."""
+
+    def __init__(self, texts):
+        self.texts = texts
+
+    def __setattr__(self, name, value):
+        object.__setattr__(self, name, value)
+
+    def __getattr__(self, name):
+        def record(*args, **kwargs):
+            if name == "prop":
+                data, prop = args[0], args[1]
+                assert prop in data.bl_rna.properties.keys(), (data, prop)
+                self.texts.append("prop %s.%s" % (type(data).__name__, prop))
+            elif "text" in kwargs:
+                self.texts.append(kwargs["text"])
+            return RecordingLayout(self.texts)
+        return record
+
+
+def draw_panel(panel, context):
+    """What `panel` (a registered Panel class) draws, as RecordingLayout records it."""
+    texts = []
+    holder = type("Panel", (), {})()
+    holder.layout = RecordingLayout(texts)
+    panel.draw(holder, context)
+    return texts
+
+
 def skip_all(name, reason):
     """Ends a script whose whole subject this Blender lacks (CTest shows it as skipped)."""
     print("%s: %s: skipped: %s" % (label(), name, reason))

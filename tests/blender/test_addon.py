@@ -453,7 +453,7 @@ class InstalledAddonTest(unittest.TestCase):
         bpy.app.driver_namespace["ramus_test_op"] = dict(
             species="abop_2_7", grammar="", steps=5, seed=9, resolution=5, refine=False,
             interval=0.0, width_scale=0.02, decimate_ratio=0.5, smooth=True, points=True,
-            wind=False, lod_levels=0, align='WORLD', location=(0.0, 0.0, 0.0),
+            wind=False, lod_levels=0, lod_budget="", align='WORLD', location=(0.0, 0.0, 0.0),
             rotation=(0.0, 0.0, 0.0))
 
         class TEST_OT_save_preset(AddPresetOperator):
@@ -802,32 +802,11 @@ class LeavesAndFlowersTest(unittest.TestCase):
     def test_leaves_panel_lists_surfaces_warnings_and_colours(self):
         """The sidebar panel's draw, into a recording layout (no window in background mode):
         every surface id with its two fields, the warning for ~q, and each colour slot."""
-        class Layout:
-            def __init__(self, texts):
-                self.texts = texts
-
-            def __setattr__(self, name, value):
-                object.__setattr__(self, name, value)
-
-            def __getattr__(self, name):
-                def record(*args, **kwargs):
-                    if name == "prop":
-                        data, prop = args[0], args[1]
-                        assert prop in data.bl_rna.properties.keys(), (data, prop)
-                        self.texts.append("prop %s.%s" % (type(data).__name__, prop))
-                    elif "text" in kwargs:
-                        self.texts.append(kwargs["text"])
-                    return Layout(self.texts)
-                return record
-
         tree_obj = new_tree(grammar=FLOWERING.replace("A\nendlsystem", "{.-f+f+f}A\nendlsystem"),
                             steps=1)
         panel = bpy.types.VIEW3D_PT_ramus_leaves
         self.assertTrue(panel.poll(bpy.context))
-        texts = []
-        holder = type("Panel", (), {})()
-        holder.layout = Layout(texts)
-        panel.draw(holder, bpy.context)
+        texts = blender_test.draw_panel(panel, bpy.context)
         self.assertIn("~l", texts)
         self.assertIn("~q", texts)
         self.assertEqual(texts.count("prop RamusSurfaceMap.object"), 3)  # l, sphere, q

@@ -8,7 +8,13 @@ supported Blender:
   NAME_LOD3, LOD0 the tree's own mesh, the others with fewer triangles, each closed and
   2-manifold (bmesh), with the UV map and the wind data; the leaves of a level named to join it;
 - without the option, no collection;
-- glTF export of the levels keeps their names and the wind data (when the exporter can run).
+- Update regrows the levels in place: the same collection, objects and meshes, nothing left
+  over or duplicated, each level closed and 2-manifold; the sidebar's Levels of Detail panel
+  adds, changes (budget) and removes levels through the tree's settings;
+- the wind rig (ramus.add_wind) goes on every level, and each level of one species, deformed at
+  several frames, stays closed and 2-manifold and follows the formula (test_wind's check);
+- glTF export of the levels keeps their names (also after an Update) and the wind data (when
+  the exporter can run).
 """
 import os
 import sys
@@ -16,9 +22,9 @@ import tempfile
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import blender_test  # noqa: E402  (imports bpy, before bmesh)
-import bmesh  # noqa: E402
+import blender_test  # noqa: E402  (imports bpy first)
 import bpy  # noqa: E402
+from test_wind import MODERATE, check_moves_closed_over_frames, set_settings  # noqa: E402
 
 ZIP = os.path.abspath(blender_test.ARGS[0]) if blender_test.ARGS else ""
 blender_test.scratch_root()
@@ -30,31 +36,41 @@ def setUpModule():
 
 
 new_tree = blender_test.new_tree
+closed_manifold = blender_test.closed_manifold
 
 
-def closed_manifold(mesh):
-    """(boundary edges, non-manifold edges, non-manifold vertices) by bmesh."""
-    bm = bmesh.new()
-    try:
-        bm.from_mesh(mesh)
-        return (sum(1 for e in bm.edges if e.is_boundary),
-                sum(1 for e in bm.edges if not e.is_manifold),
-                sum(1 for v in bm.verts if not v.is_manifold))
-    finally:
-        bm.free()
+def level_object_names(tree):
+    """Every object of the tree's levels (branches and their Leaves), sorted by name."""
+    return sorted(obj.name for obj in bpy.data.objects if obj.get("ramus_lod_of") == tree.name)
+
+
+def block_counts():
+    return tuple(len(getattr(bpy.data, kind)) for kind in
+                 ("objects", "meshes", "collections", "node_groups"))
 
 
 class LodTest(unittest.TestCase):
     def setUp(self):
-        for kind in ("objects", "meshes", "collections"):
+        for kind in ("objects", "meshes", "collections", "node_groups"):
             blocks = getattr(bpy.data, kind)
             for block in list(blocks):
                 blocks.remove(block)
+        bpy.context.scene.frame_set(1)
 
-    def levels(self, tree):
+    def levels(self, tree, count=4):
         collection = bpy.data.collections.get(tree.name + " LODs")
         self.assertIsNotNone(collection)
-        return collection, [collection.objects["%s_LOD%d" % (tree.name, k)] for k in range(4)]
+        self.assertEqual(len([o for o in collection.objects if o.name.startswith(
+            tree.name + "_LOD")]), count)
+        return collection, [collection.objects["%s_LOD%d" % (tree.name, k)]
+                            for k in range(count)]
+
+    def update(self, tree, species, steps):
+        """The sidebar's Update on `tree`, growing `species`."""
+        props = bpy.context.scene.ramus
+        props.text, props.species, props.steps = None, species, steps
+        bpy.context.view_layer.objects.active = tree
+        self.assertEqual(bpy.ops.ramus.generate(update=True), {'FINISHED'})
 
     def test_four_levels_in_a_collection_closed_and_fewer(self):
         tree = new_tree(species="abop_2_6a", steps=7, lod_levels=4)
@@ -78,6 +94,76 @@ class LodTest(unittest.TestCase):
         tree = new_tree(species="abop_2_6a", steps=4)
         self.assertIsNone(bpy.data.collections.get(tree.name + " LODs"))
 
+    def test_update_regrows_the_levels_in_place(self):
+        tree = new_tree(species="abop_1_25", steps=3, lod_levels=3, wind=True)
+        collection, levels = self.levels(tree, 3)
+        meshes = [level.data for level in levels]
+        before = [len(mesh.polygons) for mesh in meshes]
+        names, counts = level_object_names(tree), block_counts()
+        self.assertEqual(len(names), 6, names)  # three levels, each with its Leaves
+        levels[1].modifiers.new("Smooth", 'SMOOTH')  # the artist's, which Update keeps
+        self.update(tree, "abop_1_25", 4)
+        self.assertEqual(bpy.data.collections.get(tree.name + " LODs"), collection)
+        self.assertEqual(level_object_names(tree), names)
+        self.assertEqual(block_counts(), counts)
+        self.assertEqual(self.levels(tree, 3)[1], levels)
+        self.assertEqual([level.data for level in levels], meshes)
+        after = [len(mesh.polygons) for mesh in meshes]
+        self.assertEqual(after[0], len(tree.data.polygons))
+        self.assertTrue(all(a > b for a, b in zip(after, before)), (before, after))
+        for level in levels:
+            self.assertEqual(closed_manifold(level.data), (0, 0, 0), level.name)
+            self.assertEqual([m.name for m in level.modifiers].count("Ramus Wind"), 1)
+        self.assertEqual([m.name for m in levels[1].modifiers], ["Ramus Wind", "Smooth"])
+        for leaves in (o for o in collection.objects if " Leaves_LOD" in o.name):
+            self.assertIsNotNone(leaves.modifiers.get("Ramus Wind"), leaves.name)
+
+    def test_sidebar_adds_changes_and_removes_levels(self):
+        tree = new_tree(species="abop_2_6a", steps=5)
+        self.assertIsNone(bpy.data.collections.get(tree.name + " LODs"))
+        bpy.context.view_layer.objects.active = tree
+        panel = bpy.types.VIEW3D_PT_ramus_lod
+        self.assertTrue(panel.poll(bpy.context))
+        texts = blender_test.draw_panel(panel, bpy.context)
+        self.assertIn("prop Object.ramus_lod_levels", texts)
+        self.assertIn("prop Object.ramus_lod_budget", texts)
+        # Add: the count is kept in the tree's settings, Update grows the levels.
+        tree.ramus_lod_levels = 3
+        self.assertEqual(tree["ramus_tree"]["lod_levels"], 3)
+        self.update(tree, "abop_2_6a", 5)
+        _, levels = self.levels(tree, 3)
+        self.assertIn(tree.name + "_LOD2", blender_test.draw_panel(panel, bpy.context))
+        # Change: a budget of two levels, the second at 30 % of LOD0's triangles.
+        tree.ramus_lod_budget = "100, 30"
+        self.assertEqual(tree.ramus_lod_levels, 2)
+        self.update(tree, "abop_2_6a", 5)
+        _, kept = self.levels(tree, 2)
+        self.assertEqual(kept, levels[:2])
+        self.assertEqual(level_object_names(tree), [tree.name + "_LOD0", tree.name + "_LOD1"])
+        self.assertLess(len(kept[1].data.polygons), 0.4 * len(kept[0].data.polygons))
+        # A budget that is no list of percentages: an error naming it, the levels untouched.
+        tree.ramus_lod_budget = "100,x"
+        with self.assertRaises(RuntimeError):
+            self.update(tree, "abop_2_6a", 5)
+        self.assertIn("LOD budget", bpy.context.scene.ramus.error)
+        self.assertEqual(len(level_object_names(tree)), 2)
+        # Remove.
+        tree.ramus_lod_levels = 0
+        self.assertEqual(tree.ramus_lod_budget, "")
+        self.update(tree, "abop_2_6a", 5)
+        self.assertIsNone(bpy.data.collections.get(tree.name + " LODs"))
+        self.assertEqual(level_object_names(tree), [])
+
+    def test_wind_on_every_level_keeps_it_closed_over_frames(self):
+        tree = new_tree(species="abop_2_6a", steps=6, lod_levels=4)
+        _, levels = self.levels(tree)
+        bpy.context.view_layer.objects.active = tree
+        self.assertEqual(bpy.ops.ramus.add_wind(), {'FINISHED'})
+        set_settings(tree, MODERATE)
+        for level in levels:
+            self.assertIsNotNone(level.modifiers.get("Ramus Wind"), level.name)
+            check_moves_closed_over_frames(self, level, level.name)
+
     def test_gltf_keeps_the_levels_and_their_wind_data(self):
         try:
             import numpy  # noqa: F401  (Blender's glTF exporter needs it)
@@ -85,9 +171,11 @@ class LodTest(unittest.TestCase):
             self.skipTest("no numpy: Blender's glTF exporter cannot run here")
         import json
         import struct
-        tree = new_tree(species="abop_2_6a", steps=5, lod_levels=3)
+        tree = new_tree(species="abop_1_25", steps=3, lod_levels=3)
+        self.update(tree, "abop_1_25", 3)  # regrown levels keep their names
+        collection, _ = self.levels(tree, 3)
         for obj in bpy.context.view_layer.objects:
-            obj.select_set(obj.name.startswith(tree.name + "_LOD"))
+            obj.select_set(obj.name in collection.objects)
         path = os.path.join(tempfile.mkdtemp(), "tree.glb")
         bpy.ops.export_scene.gltf(filepath=path, export_format='GLB', use_selection=True,
                                   export_attributes=True)
@@ -95,16 +183,17 @@ class LodTest(unittest.TestCase):
             data = f.read()
         length, = struct.unpack_from("<I", data, 12)
         doc = json.loads(data[20:20 + length])
-        names = {node["name"] for node in doc["nodes"]}
-        for k in range(3):
-            self.assertIn("%s_LOD%d" % (tree.name, k), names)
+        names = sorted(node["name"] for node in doc["nodes"])
+        self.assertEqual(names, level_object_names(tree))
+        self.assertEqual(len(names), 6)  # each level and its Leaves
         for node in doc["nodes"]:
             if "mesh" not in node:
                 continue
             attributes = set()
             for primitive in doc["meshes"][node["mesh"]]["primitives"]:
                 attributes |= set(primitive["attributes"])
-            self.assertIn("_TREE_BEND_WEIGHT", attributes, node["name"])
+            for name in ("_TREE_BEND_WEIGHT", "_TREE_BRANCH", "_TREE_PIVOT"):
+                self.assertIn(name, attributes, node["name"])
 
 
 if __name__ == "__main__":

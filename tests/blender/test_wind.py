@@ -19,8 +19,7 @@ import unittest
 from array import array
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import blender_test  # noqa: E402  (imports bpy, before bmesh)
-import bmesh  # noqa: E402
+import blender_test  # noqa: E402  (imports bpy first)
 import bpy  # noqa: E402
 
 ZIP = os.path.abspath(blender_test.ARGS[0]) if blender_test.ARGS else ""
@@ -41,6 +40,7 @@ def setUpModule():
 
 
 new_tree = blender_test.new_tree
+closed_manifold = blender_test.closed_manifold
 
 
 def clear_scene():
@@ -60,18 +60,6 @@ def evaluated_coords(obj):
         return out, closed_manifold(mesh)
     finally:
         evaluated.to_mesh_clear()
-
-
-def closed_manifold(mesh):
-    """(boundary edges, non-manifold edges, non-manifold vertices) by bmesh."""
-    bm = bmesh.new()
-    try:
-        bm.from_mesh(mesh)
-        return (sum(1 for e in bm.edges if e.is_boundary),
-                sum(1 for e in bm.edges if not e.is_manifold),
-                sum(1 for v in bm.verts if not v.is_manifold))
-    finally:
-        bm.free()
 
 
 def attribute(mesh, name, width):
@@ -117,6 +105,26 @@ def seconds_at(frame):
     return frame * render.fps_base / render.fps
 
 
+def check_moves_closed_over_frames(test, obj, label):
+    """`obj`, a branch mesh under the wind rig set to MODERATE, evaluated at FRAMES: closed and
+    2-manifold at every frame, where the formula puts it, and moved (test_lod uses it too)."""
+    rest = array('f', [0.0]) * (3 * len(obj.data.vertices))
+    obj.data.vertices.foreach_get("co", rest)
+    height = max(rest[2::3])
+    largest = 0.0
+    for frame in FRAMES:
+        bpy.context.scene.frame_set(frame)
+        moved, (boundary, bad_edges, bad_verts) = evaluated_coords(obj)
+        test.assertEqual(len(moved), len(rest))
+        test.assertEqual((boundary, bad_edges, bad_verts), (0, 0, 0),
+                         "%s frame %d: not closed / 2-manifold" % (label, frame))
+        expected = expected_positions(obj, MODERATE, seconds_at(frame))
+        error = max(abs(x - y) for x, y in zip(moved, expected))
+        test.assertLess(error, 1e-4 * max(1.0, height), "%s frame %d" % (label, frame))
+        largest = max(largest, max(abs(x - y) for x, y in zip(moved, rest)))
+    test.assertGreater(largest, 0.02 * height, label + ": the wind moves nothing")
+
+
 class WindTest(unittest.TestCase):
     def setUp(self):
         clear_scene()
@@ -126,21 +134,7 @@ class WindTest(unittest.TestCase):
         tree = new_tree(species=species, steps=steps, wind=True)
         self.assertIsNotNone(tree.modifiers.get("Ramus Wind"))
         set_settings(tree, MODERATE)
-        rest = array('f', [0.0]) * (3 * len(tree.data.vertices))
-        tree.data.vertices.foreach_get("co", rest)
-        height = max(rest[2::3])
-        largest = 0.0
-        for frame in FRAMES:
-            bpy.context.scene.frame_set(frame)
-            moved, (boundary, bad_edges, bad_verts) = evaluated_coords(tree)
-            self.assertEqual(len(moved), len(rest))
-            self.assertEqual((boundary, bad_edges, bad_verts), (0, 0, 0),
-                             "%s frame %d: not closed / 2-manifold" % (species, frame))
-            expected = expected_positions(tree, MODERATE, seconds_at(frame))
-            error = max(abs(x - y) for x, y in zip(moved, expected))
-            self.assertLess(error, 1e-4 * max(1.0, height), "%s frame %d" % (species, frame))
-            largest = max(largest, max(abs(x - y) for x, y in zip(moved, rest)))
-        self.assertGreater(largest, 0.02 * height, species + ": the wind moves nothing")
+        check_moves_closed_over_frames(self, tree, species)
         return tree
 
     def test_two_species_stay_closed_and_follow_the_formula(self):

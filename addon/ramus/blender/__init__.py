@@ -21,6 +21,7 @@ _classes = (
     panels.VIEW3D_PT_ramus,
     panels.VIEW3D_PT_ramus_leaves,
     panels.VIEW3D_PT_ramus_wind,
+    panels.VIEW3D_PT_ramus_lod,
 )
 
 
@@ -48,6 +49,8 @@ def register():
     for cls in _classes:
         bpy.utils.register_class(cls)
     bpy.types.Scene.ramus = bpy.props.PointerProperty(type=panels.RamusSceneSettings)
+    for name, prop in panels.OBJECT_PROPERTIES.items():
+        setattr(bpy.types.Object, name, prop)
     bpy.types.VIEW3D_MT_mesh_add.append(_menu_add)
     # Blender 4.2+: the built-in operator presets (PACKAGE_DIR/presets/...) join Blender's own
     # preset menus. Older versions get them through RAMUS_MT_tree_presets.
@@ -60,6 +63,8 @@ def unregister():
         bpy.utils.unregister_preset_path(PACKAGE_DIR)
     bpy.types.VIEW3D_MT_mesh_add.remove(_menu_add)
     del bpy.types.Scene.ramus
+    for name in panels.OBJECT_PROPERTIES:
+        delattr(bpy.types.Object, name)
     for cls in reversed(_classes):
         bpy.utils.unregister_class(cls)
     instances.unregister()

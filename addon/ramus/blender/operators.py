@@ -76,6 +76,9 @@ class MESH_OT_ramus_tree_add(bpy.types.Operator, object_utils.AddObjectHelper):
                             description="Also make the levels NAME_LOD0 ... in a collection "
                             "NAME LODs (re-meshed, pruned and simplified; 100, 50, 25, 10 percent of "
                             "the triangles, then halving); 0: none")
+    lod_budget: StringProperty(name="LOD Budget", default="",
+                               description="Percentages of LOD0's triangles, one per level "
+                               "(100,40,15): sets the levels too; empty: the default shares")
     # Toggles for the sentinels above; they store nothing (see layout.sentinel_toggle).
     use_grammar_steps: sentinel_toggle("use_grammar_steps")
     use_grammar_seed: sentinel_toggle("use_grammar_seed")
@@ -114,7 +117,8 @@ class MESH_OT_ramus_tree_add(bpy.types.Operator, object_utils.AddObjectHelper):
     def execute(self, context):
         try:
             tree = settings.grow(self.grammar, self.species, limits=_limits(context),
-                                 lod=self.lod_levels, **_options(self))
+                                 lod=self.lod_levels, lod_budget=self.lod_budget,
+                                 **_options(self))
         except Exception as exc:  # grammar, limit, missing module: report, make nothing
             message, _line = settings.describe_error(exc)
             self.report({'ERROR'}, message)
@@ -123,10 +127,12 @@ class MESH_OT_ramus_tree_add(bpy.types.Operator, object_utils.AddObjectHelper):
                            if not self.grammar.strip() else "Tree",
                            smooth=self.smooth, decimate=self.decimate_ratio,
                            points=self.points, operator=self)
-        obj[tree_mesh.TREE_KEY] = _record(self, grammar_source="operator")
-        if self.lod_levels:
+        obj[tree_mesh.TREE_KEY] = _record(self, grammar_source="operator",
+                                          **_lod_record(len(tree.get("lods", ())),
+                                                        self.lod_budget))
+        if tree.get("lods"):
             try:
-                tree_lod.build_lods(context, obj, tree, smooth=self.smooth)
+                tree_lod.sync_lods(context, obj, tree, smooth=self.smooth)
             except Exception as exc:  # never a half-made tree
                 for child in list(obj.children):
                     tree_mesh.remove_object(child)
@@ -146,6 +152,11 @@ class MESH_OT_ramus_tree_add(bpy.types.Operator, object_utils.AddObjectHelper):
         for warning in tree_warnings(tree, obj):
             self.report({'WARNING'}, warning)
         return {'FINISHED'}
+
+
+def _lod_record(levels, budget):
+    """The levels-of-detail entries of a tree's record (lod.LEVELS_SETTING, BUDGET_SETTING)."""
+    return {tree_lod.LEVELS_SETTING: levels, tree_lod.BUDGET_SETTING: budget}
 
 
 def tree_warnings(tree, obj):
@@ -183,9 +194,11 @@ def build_object(context, tree, name, smooth, decimate, points, operator=None):
 
 def update_object(context, obj, tree, smooth, decimate, points):
     """The tree's mesh replaced in place: transform, materials and other modifiers stay, and so
-    do the Leaves' material slots and the surface mapping."""
+    do the Leaves' material slots and the surface mapping. Its levels of detail are those of
+    `tree` (regrown in place; none: removed)."""
     tree_mesh.fill_mesh(obj.data, tree, smooth)
     _dress(context, obj, tree, decimate, points)
+    tree_lod.sync_lods(context, obj, tree, smooth)
     tree_wind.sync_wind(obj)  # a new Leaves or Points object gets the tree's rig too
 
 
@@ -249,11 +262,14 @@ class RAMUS_OT_generate(bpy.types.Operator):
         record = _record(props, grammar_source=props.text.name if props.text else "")
         if self.update:
             obj = context.active_object
+            budget = tree_lod.lod_settings(obj)["lod_budget"]
             update_object(context, obj, tree, props.smooth, props.decimate_ratio, props.points)
         else:
             label = props.text.name if props.text else species.BY_ID[props.species].label
             obj = build_object(context, tree, label, props.smooth, props.decimate_ratio,
                                props.points)
+            budget = ""
+        record.update(_lod_record(len(tree.get("lods", ())), budget))
         obj[tree_mesh.TREE_KEY] = record
         self.report({'INFO'}, "; ".join(settings.stats_lines(tree)))
         warnings = tree_warnings(tree, obj)
@@ -266,9 +282,11 @@ class RAMUS_OT_generate(bpy.types.Operator):
         text, name = self._source(context)
         props = context.scene.ramus
         view = bpy.path.abspath(props.view_file) if props.view_file.strip() else None
+        # Update regrows the tree's levels of detail too, as its record asks.
+        lods = tree_lod.lod_settings(context.active_object) if self.update else {}
         return dict(grammar=text, species_id=props.species,
                     filename=name or props.species + ".l", limits=_limits(context),
-                    cancel=cancel, view=view, **_options(props))
+                    cancel=cancel, view=view, **lods, **_options(props))
 
     # -- synchronous (scripts, -b) --------------------------------------------------------
     def execute(self, context):

@@ -8,6 +8,7 @@ from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, P
 
 from ..core import native, palette, species
 from . import instances as tree_instances
+from . import lod as tree_lod
 from . import wind as tree_wind
 from . import leaves as tree_leaves
 from . import mesh as tree_mesh
@@ -190,3 +191,57 @@ class VIEW3D_PT_ramus_wind(bpy.types.Panel):
         layout.use_property_split = True
         for name, node, _lo, _hi, _description in settings:
             layout.prop(node.outputs[0], "default_value", text=name)
+
+
+# The active tree's levels of detail as Object properties the sidebar can draw: they store
+# nothing themselves, reading and writing the tree's settings record (lod.set_lod_settings).
+OBJECT_PROPERTIES = {
+    "ramus_lod_levels": IntProperty(
+        name="Levels of Detail", min=0, max=8,
+        description="How many levels NAME_LOD0 ... Update grows in the collection NAME LODs "
+        "(0: none, and Update removes them)",
+        get=lambda obj: tree_lod.lod_settings(obj)["lod"] if tree_mesh.TREE_KEY in obj else 0,
+        set=lambda obj, value: tree_lod.set_lod_settings(obj, levels=value)),
+    "ramus_lod_budget": StringProperty(
+        name="LOD Budget",
+        description="Percentages of LOD0's triangles, one per level (100,40,15): sets the "
+        "levels too; empty: 100, 50, 25, 10 percent, then halving",
+        get=lambda obj: tree_lod.lod_settings(obj)["lod_budget"]
+        if tree_mesh.TREE_KEY in obj else "",
+        set=lambda obj, value: tree_lod.set_lod_settings(obj, budget=value)),
+}
+
+
+class VIEW3D_PT_ramus_lod(bpy.types.Panel):
+    """The active tree's levels of detail: how many and their budget (kept in the tree's
+    settings), the levels it has now, and Update, which regrows the tree and them in place."""
+    bl_label = "Levels of Detail"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Ramus"
+    bl_parent_id = "VIEW3D_PT_ramus"
+
+    @classmethod
+    def poll(cls, context):
+        return tree_mesh.tree_of(context.active_object) is not None
+
+    def draw(self, context):
+        layout = self.layout
+        tree = tree_mesh.tree_of(context.active_object)
+        layout.use_property_split = True
+        layout.prop(tree, "ramus_lod_levels", text="Levels")
+        layout.prop(tree, "ramus_lod_budget", text="Budget")
+        levels = tree_lod.level_objects(tree)
+        if levels:
+            split = layout.split(factor=0.55)
+            names, counts = split.column(align=True), split.column(align=True)
+            for level in levels:
+                names.label(text=level.name)
+                counts.label(text="%d triangles" % len(level.data.polygons))
+        if tree.ramus_lod_levels != len(levels):
+            draw_wrapped(layout, context, "Update grows %d levels (the tree has %d)"
+                         % (tree.ramus_lod_levels, len(levels)), 'INFO')
+        row = layout.row()
+        row.enabled = tree is context.active_object
+        row.operator("ramus.generate", text="Update Tree and Levels",
+                     icon='FILE_REFRESH').update = True

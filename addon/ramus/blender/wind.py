@@ -17,6 +17,7 @@ import math
 import bpy
 
 from .leaves import leaves_object
+from .lod import level_leaves, level_objects
 from .mesh import points_object
 from .nodes import clear_group_interface, group_socket, has_node_type, link, new_node, socket
 
@@ -269,9 +270,21 @@ def _put_modifier(obj, group, first=False):
     return modifier
 
 
+def _rigged_parts(tree_object):
+    """(part, object) for each object the tree's rig moves: the tree, its Leaves and Points, and
+    each level of detail with its Leaves (a level carries its own tree_* data, so the same
+    groups move it)."""
+    parts = [("branches", tree_object), ("leaves", leaves_object(tree_object)),
+             ("points", points_object(tree_object))]
+    for level in level_objects(tree_object):
+        parts += [("branches", level), ("leaves", level_leaves(level))]
+    return [(part, obj) for part, obj in parts if obj is not None]
+
+
 def add_wind(tree_object, values=None, scene_time=True):
-    """Puts the wind rig on the tree, its Leaves and its Points (again: rebuilt, the settings
-    kept). `values`: {setting name: value}. Returns the tree's modifier."""
+    """Puts the wind rig on the tree, its Leaves and its Points, and on its levels of detail
+    (again: rebuilt, the settings kept). `values`: {setting name: value}. Returns the tree's
+    modifier."""
     made = []
     try:
         settings_group = _group(tree_object, 'settings', create=False)
@@ -280,16 +293,15 @@ def add_wind(tree_object, values=None, scene_time=True):
             made.append(settings_group)
         build_settings(settings_group, values, scene_time)
         modifiers = {}
-        for part, obj in (("branches", tree_object), ("leaves", leaves_object(tree_object)),
-                          ("points", points_object(tree_object))):
-            if obj is None:
-                continue
+        for part, obj in _rigged_parts(tree_object):
             group = _group(tree_object, part, create=False)
             if group is None:
                 group = _group(tree_object, part)
                 made.append(group)
-            build_deform(group, settings_group, part)
-            modifiers[part] = _put_modifier(obj, group, first=part == "points")
+            if part not in modifiers:  # built once: the levels share the tree's groups
+                build_deform(group, settings_group, part)
+            modifier = _put_modifier(obj, group, first=part == "points")
+            modifiers.setdefault(part, modifier)  # the tree's own, listed first
     except Exception:
         for group in made:
             if group.users == 0:

@@ -13,10 +13,27 @@ def grammar_text(grammar="", species_id=species.DEFAULT):
     return grammar if grammar.strip() else species.grammar(species_id or species.DEFAULT)
 
 
+def parse_lod_budget(text):
+    """The percentages of a levels-of-detail budget written as the CLI's --lod-budget takes it
+    ("100,50,25,10", spaces allowed); [] for an empty text (the core's default shares). The
+    core checks each is in (0, 100]."""
+    budget = []
+    for index, entry in enumerate(text.replace(" ", "").split(",") if text.strip() else ()):
+        try:
+            budget.append(float(entry))
+        except ValueError:
+            raise ValueError("LOD budget entry %d, %r, is not a percentage (write e.g. "
+                             "100,50,25,10)" % (index + 1, entry)) from None
+    return budget
+
+
 def grow_kwargs(steps=-1, seed=-1, resolution=8, refine=True, interval=0.0, width_scale=0.0,
-                limits=None, cancel=None, filename="<grammar>", lod=0, view=None):
+                limits=None, cancel=None, filename="<grammar>", lod=0, view=None, lod_budget=""):
     kwargs = dict(resolution=int(resolution), refine=bool(refine), filename=filename)
-    if lod and lod > 0:
+    budget = parse_lod_budget(lod_budget or "")
+    if budget:
+        kwargs["lod_budget"] = budget  # sets the number of levels too
+    elif lod and lod > 0:
         kwargs["lod"] = int(lod)  # levels of detail: the result's "lods"
     if view:
         kwargs["view"] = str(view)  # the cpfg view file's path (docs/grammar.md "View files")

@@ -141,6 +141,7 @@ def draw_output_settings(layout, props):
         layout.column(heading="Wind").prop(props, "wind", text="Add Rig")
     if hasattr(props, "lod_levels"):
         layout.prop(props, "lod_levels")
+        layout.prop(props, "lod_budget")
 
 
 def text_width(text):

@@ -125,10 +125,9 @@ class VIEW3D_PT_ramus(bpy.types.Panel):
                     draw_wrapped(box, context, value, boxed=True)
 
 
-class VIEW3D_PT_ramus_leaves(bpy.types.Panel):
-    """The active tree's surfaces (which object or collection each ~x puts on its instances),
-    Realize, and the Leaves' colour slots."""
-    bl_label = "Leaves and Flowers"
+class _TreeSubpanel:
+    """What the sidebar's panels about the active tree share: under the Ramus Tree panel, shown
+    when the active object is a tree or one of its children."""
     bl_space_type = 'VIEW_3D'
     bl_region_type = 'UI'
     bl_category = "Ramus"
@@ -137,6 +136,12 @@ class VIEW3D_PT_ramus_leaves(bpy.types.Panel):
     @classmethod
     def poll(cls, context):
         return tree_mesh.tree_of(context.active_object) is not None
+
+
+class VIEW3D_PT_ramus_leaves(_TreeSubpanel, bpy.types.Panel):
+    """The active tree's surfaces (which object or collection each ~x puts on its instances),
+    Realize, and the Leaves' colour slots."""
+    bl_label = "Leaves and Flowers"
 
     def draw(self, context):
         layout = self.layout
@@ -169,18 +174,10 @@ class VIEW3D_PT_ramus_leaves(bpy.types.Panel):
             draw_wrapped(layout, context, "This tree draws no leaves or surfaces", 'INFO')
 
 
-class VIEW3D_PT_ramus_wind(bpy.types.Panel):
+class VIEW3D_PT_ramus_wind(_TreeSubpanel, bpy.types.Panel):
     """The active tree's wind rig: Add Wind, then its settings (shared by the tree, its Leaves and
     its Points)."""
     bl_label = "Wind"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "Ramus"
-    bl_parent_id = "VIEW3D_PT_ramus"
-
-    @classmethod
-    def poll(cls, context):
-        return tree_mesh.tree_of(context.active_object) is not None
 
     def draw(self, context):
         layout = self.layout
@@ -212,18 +209,10 @@ OBJECT_PROPERTIES = {
 }
 
 
-class VIEW3D_PT_ramus_lod(bpy.types.Panel):
+class VIEW3D_PT_ramus_lod(_TreeSubpanel, bpy.types.Panel):
     """The active tree's levels of detail: how many and their budget (kept in the tree's
     settings), the levels it has now, and Update, which regrows the tree and them in place."""
     bl_label = "Levels of Detail"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "Ramus"
-    bl_parent_id = "VIEW3D_PT_ramus"
-
-    @classmethod
-    def poll(cls, context):
-        return tree_mesh.tree_of(context.active_object) is not None
 
     def draw(self, context):
         layout = self.layout

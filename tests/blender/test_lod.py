@@ -90,6 +90,18 @@ class LodTest(unittest.TestCase):
         for leaf in leaves:
             self.assertTrue(leaf.name.endswith("_LOD%d" % levels.index(leaf.parent)))
 
+    def test_budget_sets_the_levels_and_a_bad_one_makes_nothing(self):
+        tree = new_tree(species="abop_2_6a", steps=5, lod_budget="100,30")
+        _, levels = self.levels(tree, 2)
+        self.assertEqual((tree.ramus_lod_levels, tree.ramus_lod_budget), (2, "100,30"))
+        self.assertLess(len(levels[1].data.polygons), 0.4 * len(levels[0].data.polygons))
+        counts = block_counts()
+        for bad, message in (("100,0", "lod_budget[1]"), ("100;50", "LOD budget entry 1")):
+            with self.assertRaises(RuntimeError) as raised:
+                bpy.ops.mesh.ramus_tree_add(species="abop_2_6a", steps=5, lod_budget=bad)
+            self.assertIn(message, str(raised.exception))
+            self.assertEqual(block_counts(), counts)
+
     def test_no_collection_without_the_option(self):
         tree = new_tree(species="abop_2_6a", steps=4)
         self.assertIsNone(bpy.data.collections.get(tree.name + " LODs"))

@@ -114,10 +114,9 @@ def new_tree(**props):
     return made[0]
 
 
-def manifold_defects(mesh):
-    """(boundary edges, non-manifold edges, non-manifold vertices) of `mesh`, by bmesh: all 0
-    for a closed 2-manifold."""
-    import bmesh  # after bpy (module mode)
+def closed_manifold(mesh):
+    """(boundary edges, non-manifold edges, non-manifold vertices) of a mesh, by bmesh."""
+    import bmesh  # after bpy (imported above), as the bpy module requires
     bm = bmesh.new()
     try:
         bm.from_mesh(mesh)
@@ -147,6 +146,38 @@ def operator_reports(call):
             os.close(saved)
         captured.seek(0)
         return result, captured.read()
+
+
+class RecordingLayout:
+    """Stands in for a panel's layout in background mode (no window): records each `prop` as
+    "prop TYPE.NAME" (checking the property exists) and each `text=` given, and returns another
+    recording layout from every call, so a panel's draw can run and be checked."""
+
+    def __init__(self, texts):
+        self.texts = texts
+
+    def __setattr__(self, name, value):
+        object.__setattr__(self, name, value)
+
+    def __getattr__(self, name):
+        def record(*args, **kwargs):
+            if name == "prop":
+                data, prop = args[0], args[1]
+                assert prop in data.bl_rna.properties.keys(), (data, prop)
+                self.texts.append("prop %s.%s" % (type(data).__name__, prop))
+            elif "text" in kwargs:
+                self.texts.append(kwargs["text"])
+            return RecordingLayout(self.texts)
+        return record
+
+
+def draw_panel(panel, context):
+    """What `panel` (a registered Panel class) draws, as RecordingLayout records it."""
+    texts = []
+    holder = type("Panel", (), {})()
+    holder.layout = RecordingLayout(texts)
+    panel.draw(holder, context)
+    return texts
 
 
 def skip_all(name, reason):

@@ -320,7 +320,7 @@ class HeadlessTest(unittest.TestCase):
         # L is drawn with the .s patches, not the built-in leaf: its shape object holds them.
         shape = next(o for o in bpy.data.objects if o.get("ramus_surface") == "L")
         self.assertGreater(len(shape.data.polygons), 0)
-        self.assertEqual(blender_test.manifold_defects(tree.data), (0, 0, 0))
+        self.assertEqual(blender_test.closed_manifold(tree.data), (0, 0, 0))
         # The function tapers the stem: the widest radius is at the base, several times the
         # narrowest (the taper's 0.30 -> 0.04).
         radius = array('f', [0.0]) * len(tree.data.vertices)

@@ -1,5 +1,5 @@
 # libFuzzer targets (RAMUS_FUZZ=ON with clang++). scripts/fuzz builds and runs them.
-foreach(target fuzz_parse fuzz_derive fuzz_mesh)
+foreach(target fuzz_parse fuzz_derive fuzz_mesh fuzz_view)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE ramus_core ramus_warnings)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)

@@ -1,10 +1,13 @@
 // cpfg's view file (FILE.v) and the files it names: the turtle's settings, the functions of
-// `func(n, x)` (vlab's .func files and .fset function sets) and the surfaces of `~x` (cpfg's .s
-// Bezier patch files). docs/grammar.md "View files" says what is read and what differs from cpfg.
+// `func(n, x)` (vlab's .func files and .fset function sets), the curves of `curveX/Y/Z(n, t)`
+// (`curve:` files) and the surfaces of `~x` (cpfg's .s Bezier patch files). docs/grammar.md "View
+// files" says what is read and what differs from cpfg.
 #pragma once
 
 #include "ramus/error.hpp"
 #include "ramus/surfaces.hpp"
+
+#include <glm/vec3.hpp>
 
 #include <array>
 #include <cstdint>
@@ -32,6 +35,33 @@ struct ViewFunction {
     double value(double x) const;
 };
 
+// One curve of cpfg's `curve:` view command (the curve editor's file: `points: n`, `type:`,
+// `dim:` and n lines `x y [z [multiplicity]]`), for curveX/Y/Z(n, t).
+struct ViewCurve {
+    // cpfg's curve types: uniform cubic B-splines (open, closed, with phantom end points), the
+    // clamped B-spline that passes through its ends, and piecewise cubic Bezier.
+    enum class Type : std::uint8_t {
+        bspline,
+        bspline_closed,
+        bspline_endpoint,
+        bspline_phantom,
+        bezier
+    };
+    std::string name;               // the file's stem
+    std::string file;               // where it was read (for messages)
+    Type type = Type::bspline;      // `type:` (bspline without one)
+    std::vector<glm::dvec3> points; // as evaluated: multiplicities expanded, the closed curve's
+                                    // first three points repeated, the phantom ends added
+    std::uint32_t samples = 100;    // `curve: FILE samples`: points of the arc-length table
+    std::vector<double> lengths;    // arc length to sample i / (samples - 1), over the whole
+
+    // The point at the curve's own parameter u in [0, 1] (cpfg's spans evenly over u).
+    glm::dvec3 point(double u) const;
+    // cpfg's curveX/Y/Z(n, t): t clamped to [0, 1] is the fraction of the curve's length, read
+    // off the table of sampled chord lengths (linear between samples).
+    glm::dvec3 at_length(double t) const;
+};
+
 // What a view file says. A setting is present only when the file gives it.
 struct View {
     std::string file;                              // the path it was read from
@@ -45,6 +75,7 @@ struct View {
     std::optional<double> elasticity_increment;    // `elasticity increment:` (read, no effect)
     std::vector<ViewFunction> functions;           // in the order named: func(1, x) is the first
     std::vector<Surface> surfaces;                 // `surface:` declarations, in file order
+    std::vector<ViewCurve> curves;                 // `curve:` lines: curveX(1, t) is the first
     // Where each present setting was given ("FILE:LINE"), by its view-file key, for the
     // messages when the grammar says otherwise.
     std::vector<std::pair<std::string, std::string>> given_at;
@@ -60,6 +91,7 @@ struct ViewLimits {
     std::uint32_t max_points = 100'000;       // control points in one function
     std::uint32_t max_samples = 1'000'000;    // `samples:` of one function
     std::uint32_t max_functions = 10'000;     // functions of one view
+    std::uint32_t max_curves = 10'000;        // curves of one view
     std::uint64_t max_file_bytes = 64u << 20; // any file the view reads
 };
 
@@ -78,6 +110,12 @@ View parse_view(std::string_view text, const std::string& path,
 // `funcgalleryver 1 1`), appended to `out`. Throws GrammarError naming FILE:LINE:COL.
 void read_functions(const std::string& path, std::vector<ViewFunction>& out,
                     const ViewLimits& limits = {});
+
+// One curve file of `curve: FILE [samples]` (cpfg's default: 100 samples). Throws GrammarError
+// naming FILE:LINE:COL; warnings (an unknown `type:`, points a Bezier curve leaves unused) go to
+// `warnings`.
+ViewCurve read_curve(const std::string& path, std::uint32_t samples = 100,
+                     std::vector<Diagnostic>* warnings = nullptr, const ViewLimits& limits = {});
 
 // One cpfg surface file (.s): its Bezier patches evaluated on an (s+1) x (t+1) grid each, moved
 // so the contact point is the origin, scaled by scale / SIZE and turned into the surface frame

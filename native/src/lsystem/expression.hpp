@@ -46,6 +46,13 @@ double view_function_value(const View* view, double n, double x);
 // cold, so that the interpreter inlined into the rewriter changes as little as it can.
 [[gnu::noinline, gnu::cold]] double evaluating_view_function(double n, double x);
 
+// cpfg's curveX/Y/Z(n, t): coordinate `axis` (0 x, 1 y, 2 z) of curve n (from 1) of `view` at
+// the fraction t of its length, 0 when there is none.
+double view_curve_value(const View* view, int axis, double n, double t);
+
+// curveX/Y/Z for the view of the evaluation running on this thread; cold, as func().
+[[gnu::noinline, gnu::cold]] double evaluating_view_curve(int axis, double n, double t);
+
 // Sets the view of func() for the evaluations on this thread while it lives: derive(),
 // drawn_word() and the parser's axiom. A thread-local rather than a parameter of run_code: the
 // parameter made every expression dearer (about 4 % of a derivation without func, bench_derive
@@ -106,6 +113,11 @@ inline double apply_function(Function f, double a, double b, Random* random) {
         return a + (b - a) * random->uniform01();
     case Function::view_function:
         [[unlikely]] return evaluating_view_function(a, b);
+    case Function::view_curve_x:
+    case Function::view_curve_y:
+    case Function::view_curve_z:
+        [[unlikely]] return evaluating_view_curve(
+            static_cast<int>(f) - static_cast<int>(Function::view_curve_x), a, b);
     }
     return 0.0;
 }

@@ -76,6 +76,9 @@ enum class Function : std::uint8_t {
     nran,
     uniform,       // random
     view_function, // func(n, x): function n of the view file at x (evaluating_view)
+    view_curve_x,
+    view_curve_y,
+    view_curve_z, // curveX/Y/Z(n, t): curve n of the view file at t of its length
 };
 
 struct Instruction {

@@ -68,6 +68,7 @@ constexpr FunctionInfo function_table[] = {
     {"exp", Function::exp, 1, false},     {"log", Function::log, 1, false},
     {"floor", Function::floor, 1, false}, {"ceil", Function::ceil, 1, false},
     {"trunc", Function::trunc, 1, false}, {"abs", Function::abs, 1, false},
+    {"fabs", Function::abs, 1, false}, // cpfg's name
     {"sign", Function::sign, 1, false},   {"min", Function::min, 2, false},
     {"max", Function::max, 2, false},     {"ran", Function::ran, 1, true},
     {"nran", Function::nran, 2, true},    {"uniform", Function::uniform, 2, true},
@@ -550,12 +551,15 @@ private:
         if (!info && is_refused_call(name)) fail(start, refusal(name));
         if (!info && (name == "printf" || name == "srand" || name == "stop"))
             fail(start, "'" + name + "' is a statement: use it inside a block { ... }");
-        static constexpr FunctionInfo view_function{"func", Function::view_function, 2, false};
-        if (name == "func") info = &view_function;
-        if (name == "curveX" || name == "curveY" || name == "curveZ")
-            fail(start, "'" + name +
-                            "' (cpfg's curves) is not supported by Ramus yet; a function "
-                            "of the view file, func(n, x), is");
+        // The view file's functions and curves, checked against the view below.
+        static constexpr FunctionInfo view_functions[] = {
+            {"func", Function::view_function, 2, false},
+            {"curveX", Function::view_curve_x, 2, false},
+            {"curveY", Function::view_curve_y, 2, false},
+            {"curveZ", Function::view_curve_z, 2, false},
+        };
+        for (const auto& f : view_functions)
+            if (name == f.name) info = &f;
         if (!info) fail(start, "unknown function '" + name + "'");
         ++pos_; // '('
         std::vector<int> args;
@@ -587,6 +591,11 @@ private:
             check_view_function(a, start);
             if (is_number(a) && is_number(b))
                 return number_node(view_function_value(g_.view.get(), number_of(a), number_of(b)));
+        } else if (const int axis = curve_axis(info->function); axis >= 0) {
+            check_view_curve(name, a, start);
+            if (is_number(a) && is_number(b))
+                return number_node(
+                    view_curve_value(g_.view.get(), axis, number_of(a), number_of(b)));
         } else if (!info->random && is_number(a) && (b < 0 || is_number(b)))
             return number_node(
                 apply_function(info->function, number_of(a), b < 0 ? 0.0 : number_of(b), nullptr));
@@ -613,6 +622,36 @@ private:
         if (!(n >= 1.0) || n != std::floor(n) || n > static_cast<double>(count))
             fail(column, "func(" + format_number(n) + ", ...): the view file " + view->file +
                              " has functions 1 to " + std::to_string(count));
+    }
+
+    // curveX/Y/Z's coordinate (0 to 2), or -1 for another function.
+    static int curve_axis(Function f) {
+        switch (f) {
+        case Function::view_curve_x:
+            return 0;
+        case Function::view_curve_y:
+            return 1;
+        case Function::view_curve_z:
+            return 2;
+        default:
+            return -1;
+        }
+    }
+
+    // curveX/Y/Z(n, t) need a view file with curve n (when n is a constant, it is checked here).
+    void check_view_curve(const std::string& name, int id, std::size_t column) const {
+        const View* view = g_.view.get();
+        const std::size_t count = view ? view->curves.size() : 0;
+        if (count == 0)
+            fail(column,
+                 view ? name + "(): the view file " + view->file + " names no curve ('curve:')"
+                      : name + "() needs the curves of a view file (FILE.v beside the "
+                               "grammar, or --view FILE.v, with 'curve: FILE')");
+        if (!is_number(id)) return;
+        const double n = number_of(id);
+        if (!(n >= 1.0) || n != std::floor(n) || n > static_cast<double>(count))
+            fail(column, name + "(" + format_number(n) + ", ...): the view file " + view->file +
+                             " has curves 1 to " + std::to_string(count));
     }
 
     // Emits bytecode for node `index` (jump targets relative to the expression's start),

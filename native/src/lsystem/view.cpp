@@ -190,6 +190,29 @@ private:
     throw GrammarError({stream.diagnose(f)});
 }
 
+// The point at t in [0, 1] of the cubic B-spline with clamped uniform knots (four 0s, 1 .. n-3,
+// four (n-2)s for control points 0 .. n): de Boor's algorithm, `mix(p, q, a)` = (1-a) p + a q.
+// Fewer than 4 points: the default point.
+template <class Point, class Mix>
+Point clamped_cubic_bspline(const std::vector<Point>& points, double t, const Mix& mix) {
+    const int n = static_cast<int>(points.size()) - 1; // last control point
+    if (n < 3) return Point{};
+    const double top = static_cast<double>(n - 2);
+    const double u = std::clamp(t, 0.0, 1.0) * top;
+    const auto knot = [&](int j) { return static_cast<double>(std::clamp(j - 3, 0, n - 2)); };
+    const int span = std::clamp(static_cast<int>(std::floor(u)) + 3, 3, n); // knot(span) <= u
+    Point d[4];
+    for (int j = 0; j < 4; ++j)
+        d[j] = points[static_cast<std::size_t>(span - 3 + j)];
+    for (int r = 1; r <= 3; ++r)
+        for (int j = 3; j >= r; --j) {
+            const int i = span - 3 + j;
+            const double left = knot(i), right = knot(i + 4 - r);
+            d[j] = mix(d[j - 1], d[j], right > left ? (u - left) / (right - left) : 0.0);
+        }
+    return d[3];
+}
+
 // ---- functions ---------------------------------------------------------------------------------
 
 void tabulate(ViewFunction& f) {
@@ -330,6 +353,57 @@ struct Patch {
     }
 };
 
+// ---- curves ------------------------------------------------------------------------------------
+
+struct CurveType {
+    const char* name;
+    ViewCurve::Type type;
+    std::size_t fewest; // control points (multiplicities counted) the type needs
+};
+constexpr CurveType curve_types[] = {
+    {"bspline", ViewCurve::Type::bspline, 4},
+    {"bspline-closed", ViewCurve::Type::bspline_closed, 3},
+    {"bspline-endpoint", ViewCurve::Type::bspline_endpoint, 4},
+    {"bspline-phantom", ViewCurve::Type::bspline_phantom, 2},
+    {"bezier", ViewCurve::Type::bezier, 4},
+};
+
+// The points the curve is evaluated on, from the points the file lists (cpfg's rules): a closed
+// curve repeats its first three at the end; a phantom curve gains a point before the first and
+// after the last, each the reflection of its neighbour's neighbour.
+std::vector<glm::dvec3> evaluated_points(ViewCurve::Type type, std::vector<glm::dvec3> p) {
+    if (type == ViewCurve::Type::bspline_closed) {
+        for (std::size_t i = 0; i < 3; ++i)
+            p.push_back(p[i]);
+    } else if (type == ViewCurve::Type::bspline_phantom) {
+        const glm::dvec3 before = 2.0 * p[0] - p[1];
+        const glm::dvec3 after = 2.0 * p[p.size() - 1] - p[p.size() - 2];
+        p.insert(p.begin(), before);
+        p.push_back(after);
+    }
+    return p;
+}
+
+// cpfg's table of arc length: the chord lengths between the samples at i / (samples - 1), summed
+// and divided by the whole (a curve of no length: evenly spaced).
+std::vector<double> arc_lengths(const ViewCurve& curve) {
+    const std::uint32_t n = curve.samples;
+    std::vector<double> lengths(n, 0.0);
+    glm::dvec3 previous = curve.point(0.0);
+    for (std::uint32_t i = 1; i < n; ++i) {
+        const glm::dvec3 p = curve.point(static_cast<double>(i) / static_cast<double>(n - 1));
+        lengths[i] = lengths[i - 1] + glm::length(p - previous);
+        previous = p;
+    }
+    const double whole = lengths.back();
+    for (std::uint32_t i = 0; i < n; ++i)
+        lengths[i] = whole > 0.0 && std::isfinite(whole)
+                         ? lengths[i] / whole
+                         : static_cast<double>(i) / static_cast<double>(n - 1);
+    lengths.back() = 1.0;
+    return lengths;
+}
+
 void add_setting(View& view, const Token& key, const std::string& name, const std::string& file) {
     view.given_at.emplace_back(name, file + ":" + std::to_string(key.line + 1));
 }
@@ -339,25 +413,9 @@ void add_setting(View& view, const Token& key, const std::string& name, const st
 // ---- ViewFunction ------------------------------------------------------------------------------
 
 std::array<double, 2> ViewFunction::point(double t) const {
-    const int n = static_cast<int>(points.size()) - 1; // last control point
-    if (n < 3) return {0.0, 0.0};
-    const double top = static_cast<double>(n - 2);
-    const double u = std::clamp(t, 0.0, 1.0) * top;
-    // Clamped uniform knots: four 0s, 1 .. n-3, four (n-2)s; knot(j) for j in [0, n + 4].
-    const auto knot = [&](int j) { return static_cast<double>(std::clamp(j - 3, 0, n - 2)); };
-    int span = std::clamp(static_cast<int>(std::floor(u)) + 3, 3, n); // knot(span) <= u
-    std::array<double, 2> d[4];
-    for (int j = 0; j < 4; ++j)
-        d[j] = points[static_cast<std::size_t>(span - 3 + j)];
-    for (int r = 1; r <= 3; ++r)
-        for (int j = 3; j >= r; --j) {
-            const int i = span - 3 + j;
-            const double left = knot(i), right = knot(i + 4 - r);
-            const double alpha = right > left ? (u - left) / (right - left) : 0.0;
-            for (int k = 0; k < 2; ++k)
-                d[j][k] = (1.0 - alpha) * d[j - 1][k] + alpha * d[j][k];
-        }
-    return d[3];
+    return clamped_cubic_bspline(points, t, [](const auto& p, const auto& q, double a) {
+        return std::array<double, 2>{(1.0 - a) * p[0] + a * q[0], (1.0 - a) * p[1] + a * q[1]};
+    });
 }
 
 double ViewFunction::value(double x) const {
@@ -384,6 +442,200 @@ double ViewFunction::value(double x) const {
         if (std::fabs(p[0] - x) <= 0.001) break;
     }
     return p[1];
+}
+
+// ---- ViewCurve ---------------------------------------------------------------------------------
+
+glm::dvec3 ViewCurve::point(double u) const {
+    const auto mix = [](const glm::dvec3& p, const glm::dvec3& q, double a) {
+        return (1.0 - a) * p + a * q;
+    };
+    if (!std::isfinite(u)) u = 0.0;
+    u = std::clamp(u, 0.0, 1.0);
+    const std::size_t count = points.size();
+    if (type == Type::bspline_endpoint) return clamped_cubic_bspline(points, u, mix);
+    if (type == Type::bezier) {
+        if (count < 4) return glm::dvec3(0.0);
+        // Segments of 4 points sharing their ends, evenly over u.
+        const std::size_t segments = 1 + (count - 4) / 3;
+        const double along = u * static_cast<double>(segments);
+        const std::size_t segment = std::min(static_cast<std::size_t>(along), segments - 1);
+        const double v = along - static_cast<double>(segment);
+        glm::dvec3 sum(0.0);
+        for (int i = 0; i < 4; ++i)
+            sum += bernstein(i, v) * points[3 * segment + static_cast<std::size_t>(i)];
+        return sum;
+    }
+    // Uniform knots: the spans between points 3 .. count-1 evenly over u, each drawn by its four
+    // points with the uniform cubic B-spline's weights.
+    if (count < 4) return glm::dvec3(0.0);
+    const std::size_t spans = count - 3;
+    const double along = u * static_cast<double>(spans);
+    const std::size_t span = std::min(static_cast<std::size_t>(along), spans - 1);
+    const double s = along - static_cast<double>(span), w = 1.0 - s;
+    const double weights[4] = {w * w * w / 6.0, (3.0 * s * s * s - 6.0 * s * s + 4.0) / 6.0,
+                               (-3.0 * s * s * s + 3.0 * s * s + 3.0 * s + 1.0) / 6.0,
+                               s * s * s / 6.0};
+    glm::dvec3 sum(0.0);
+    for (std::size_t i = 0; i < 4; ++i)
+        sum += weights[i] * points[span + i];
+    return sum;
+}
+
+glm::dvec3 ViewCurve::at_length(double t) const {
+    if (!std::isfinite(t)) t = 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    if (lengths.size() < 2) return point(t);
+    // The samples around t (cpfg's bisection), then linear between their parameters.
+    std::size_t low = 0, high = lengths.size() - 1;
+    while (high - low > 1) {
+        const std::size_t middle = (low + high) / 2;
+        if (lengths[middle] > t)
+            high = middle;
+        else
+            low = middle;
+    }
+    const double gap = lengths[high] - lengths[low];
+    const double within = gap > 0.0 ? (t - lengths[low]) / gap : 0.0;
+    return point((static_cast<double>(low) + within) / static_cast<double>(lengths.size() - 1));
+}
+
+ViewCurve read_curve(const std::string& path, std::uint32_t samples,
+                     std::vector<Diagnostic>* warnings, const ViewLimits& limits) {
+    const std::string text = read_whole_file(path, limits.max_file_bytes, "curve");
+    TokenStream in(text, path);
+    ViewCurve curve;
+    curve.file = path;
+    curve.name = std::filesystem::path(path).stem().string();
+    const auto warn = [&](const Token& at, std::string message) {
+        if (warnings)
+            warnings->push_back(in.diagnose(Failure{at.line, at.column, std::move(message)},
+                                            Diagnostic::Severity::warning));
+    };
+    try {
+        if (samples < 2 || samples > limits.max_samples)
+            in.fail("a curve needs from 2 to " + std::to_string(limits.max_samples) +
+                    " samples (ViewLimits::max_samples), got " + std::to_string(samples));
+        curve.samples = samples;
+        std::optional<Token> declared_at; // the `points:` label
+        std::uint32_t declared = 0, listed = 0, dimension = 2;
+        const CurveType* type = &curve_types[0];
+        std::vector<glm::dvec3> written;
+        while (!in.done()) {
+            const Token first = *in.peek();
+            const std::string label = lower(first.text);
+            if (label.rfind("//", 0) == 0) { // the curve editor's comments
+                in.skip_line();
+                continue;
+            }
+            if (label.back() == ':') {
+                (void)in.take("a label");
+                if (label == "points:") {
+                    if (declared_at)
+                        throw Failure{first.line, first.column,
+                                      "a second 'points:' (the curve editor's curve of a control "
+                                      "point) is not read by Ramus; one curve per file"};
+                    declared_at = first;
+                    declared = in.whole("the number of points", limits.max_points);
+                } else if (label == "dim:" || label == "dimension:") {
+                    const auto at = in.here();
+                    dimension = in.whole("the dimension", 4);
+                    if (dimension < 2)
+                        throw Failure{at.first, at.second,
+                                      "the dimension is 2 (x y), 3 (x y z) or 4 (x y z "
+                                      "multiplicity)"};
+                } else if (label == "type:") {
+                    const Token& name = in.take("the curve's type");
+                    const std::string wanted = lower(name.text);
+                    if (wanted == "bezier-surface")
+                        throw Failure{name.line, name.column,
+                                      "type bezier-surface is a patch, not a curve; curveX/Y/Z "
+                                      "read bspline, bspline-closed, bspline-endpoint, "
+                                      "bspline-phantom and bezier curves"};
+                    type = &curve_types[0];
+                    bool known = false;
+                    for (const CurveType& candidate : curve_types)
+                        if (wanted == candidate.name) {
+                            type = &candidate;
+                            known = true;
+                        }
+                    if (!known)
+                        warn(name, "curve type '" + name.text +
+                                       "' is read as bspline (as cpfg does; the types are "
+                                       "bspline, bspline-closed, bspline-endpoint, "
+                                       "bspline-phantom and bezier)");
+                } else if (label == "version:") {
+                    (void)in.take("the version");
+                } else if (label == "contact:" || label == "end:" || label == "heading:" ||
+                           label == "up:") {
+                    for (int k = 0; k < 3; ++k) // the editor's turtle: curveX/Y/Z do not use it
+                        (void)in.number("three numbers");
+                } else if (label == "size:") {
+                    (void)in.number("the size");
+                } else if (label == "range:") {
+                    (void)in.number("the lower end of the range");
+                    (void)in.number("the upper end of the range");
+                } else {
+                    warn(first, "'" + first.text + "' ignored (as cpfg does)");
+                    in.skip_line();
+                    continue;
+                }
+                if (in.more_on_line())
+                    in.fail("unexpected '" + in.peek()->text + "' after '" + first.text + "'");
+                continue;
+            }
+            // A point: as many numbers as the dimension.
+            if (!declared_at) in.fail("expected 'points:' before the first point");
+            if (listed == declared)
+                in.fail("more points than the " + std::to_string(declared) +
+                        " that 'points:' (line " + std::to_string(declared_at->line + 1) +
+                        ") declares");
+            double v[4] = {0.0, 0.0, 0.0, 1.0};
+            v[0] = in.number("the x of a point");
+            for (std::uint32_t k = 1; k < dimension; ++k) {
+                if (!in.more_on_line())
+                    throw Failure{first.line, first.column,
+                                  "a point of dimension " + std::to_string(dimension) +
+                                      " ('dim:') needs " + std::to_string(dimension) +
+                                      " numbers, found " + std::to_string(k)};
+                if (k == 3) {
+                    v[3] = in.whole("a multiplicity", 3);
+                } else {
+                    v[k] = in.number("a coordinate of a point");
+                }
+            }
+            if (in.more_on_line())
+                in.fail("unexpected '" + in.peek()->text + "' after a point of dimension " +
+                        std::to_string(dimension));
+            ++listed;
+            const auto repeat = static_cast<std::uint32_t>(v[3]);
+            if (written.size() + repeat > limits.max_points)
+                throw Failure{first.line, first.column,
+                              "more than " + std::to_string(limits.max_points) +
+                                  " control points (ViewLimits::max_points)"};
+            for (std::uint32_t k = 0; k < repeat; ++k)
+                written.emplace_back(v[0], v[1], v[2]);
+        }
+        if (!declared_at) in.fail("expected 'points:' before the end of the file");
+        if (listed < declared)
+            in.fail("expected " + std::to_string(declared) + " points after 'points:' (line " +
+                    std::to_string(declared_at->line + 1) + "), found " + std::to_string(listed));
+        if (written.size() < type->fewest)
+            throw Failure{declared_at->line, declared_at->column,
+                          std::string("a curve of type ") + type->name + " needs at least " +
+                              std::to_string(type->fewest) + " control points, got " +
+                              std::to_string(written.size())};
+        if (type->type == ViewCurve::Type::bezier && (written.size() - 4) % 3 != 0)
+            warn(*declared_at, "the last " + std::to_string((written.size() - 4) % 3) +
+                                   " point(s) are not used: Bezier segments take 3 points each "
+                                   "after the first (as cpfg)");
+        curve.type = type->type;
+        curve.points = evaluated_points(type->type, std::move(written));
+        curve.lengths = arc_lengths(curve);
+    } catch (const Failure& f) {
+        throw_at(in, f);
+    }
+    return curve;
 }
 
 const Surface* View::find_surface(std::string_view id) const {
@@ -754,11 +1006,28 @@ View parse_view(std::string_view text, const std::string& path, std::vector<Diag
                     throw Failure{file.line, file.column,
                                   "more than " + std::to_string(limits.max_functions) +
                                       " functions (ViewLimits::max_functions)"};
+            } else if (key == "curve") {
+                const Token& file = in.take("a file name");
+                std::uint32_t samples = 100; // cpfg's default
+                if (!in.done()) {
+                    const auto at = in.here();
+                    samples = in.whole("the number of samples", limits.max_samples);
+                    if (samples < 2)
+                        throw Failure{at.first, at.second, "a curve needs at least 2 samples"};
+                }
+                end_of_line();
+                if (view.curves.size() >= limits.max_curves)
+                    throw Failure{file.line, file.column,
+                                  "more than " + std::to_string(limits.max_curves) +
+                                      " curves (ViewLimits::max_curves)"};
+                reading(file, [&] {
+                    view.curves.push_back(read_curve(beside(file.text), samples, warnings, limits));
+                });
             } else {
                 warn(l, static_cast<std::uint32_t>(first),
                      "view command '" + key +
-                         ":' ignored (Ramus reads the turtle's settings, surfaces and "
-                         "functions; camera, light and rendering belong to Blender)");
+                         ":' ignored (Ramus reads the turtle's settings, surfaces, functions "
+                         "and curves; camera, light and rendering belong to Blender)");
             }
         } catch (const Failure& f) {
             errors.push_back(all.diagnose(f));

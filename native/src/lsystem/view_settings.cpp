@@ -21,6 +21,15 @@ double evaluating_view_function(double n, double x) {
     return view_function_value(evaluating_view, n, x);
 }
 
+double view_curve_value(const View* view, int axis, double n, double t) {
+    if (view == nullptr || !(n >= 1.0) || n > static_cast<double>(view->curves.size())) return 0.0;
+    return view->curves[static_cast<std::size_t>(n) - 1].at_length(t)[axis];
+}
+
+double evaluating_view_curve(int axis, double n, double t) {
+    return view_curve_value(evaluating_view, axis, n, t);
+}
+
 ViewScope::ViewScope(const GrammarData& g) : saved_(evaluating_view) {
     evaluating_view = g.view.get();
 }

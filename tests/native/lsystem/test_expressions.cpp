@@ -53,6 +53,7 @@ TEST(Expressions, FunctionsInDegrees) {
     EXPECT_EQ(run("asin(x/6), acos(x/6), atan(x/3), atan2(x,x)"), "B(30,60,45,45)");
     EXPECT_EQ(run("sqrt(y), exp(x-3), log(x-2)"), "B(2,1,0)");
     EXPECT_EQ(run("floor(-x/2), ceil(x/2), trunc(-x/2), abs(-x)"), "B(-2,2,-1,3)");
+    EXPECT_EQ(run("fabs(-x), fabs(x - 5)"), "B(3,2)"); // cpfg's name for abs
     EXPECT_EQ(run("sign(-x), sign(x-3), sign(y)"), "B(-1,0,1)");
     EXPECT_EQ(run("min(x,y), max(x,y), min(max(x,1),2)"), "B(3,4,2)");
     EXPECT_EQ(folded("sin(30), atan2(1, 1), sqrt(16), min(2, 3)"), "B(0.5,45,4,2)");

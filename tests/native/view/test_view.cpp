@@ -1,7 +1,7 @@
 // View files (ramus/view.hpp, docs/grammar.md "View files"): the settings against cpfg's meaning
-// as the turtle draws them, vlab functions checked against a Cox-de Boor evaluation written here,
-// .s patches against a de Casteljau evaluation written here, func() in expressions, the
-// precedence over the grammar's inline commands, and the errors.
+// as the turtle draws them, vlab functions and cpfg curves checked against Cox-de Boor and de
+// Casteljau evaluations written here, .s patches against de Casteljau, func() and curveX/Y/Z in
+// expressions, the precedence over the grammar's inline commands, and the errors.
 #include "ramus/lsystem.hpp"
 #include "ramus/pipeline.hpp"
 #include "ramus/turtle.hpp"
@@ -346,9 +346,236 @@ TEST(ViewFunctionsInExpressions, FuncEvaluatesAndChecksItsId) {
                   (void)ramus::Grammar::parse("axiom: A(func(1, 0))\n");
               }).find("func() needs the functions of a view file"),
               std::string::npos);
+}
+
+// ---- curves (curve: FILE, curveX/Y/Z) ----------------------------------------------------------
+
+// The cubic B-spline basis by the Cox-de Boor recursion on any knots (the last span closed).
+double cox_de_boor_basis(const std::vector<double>& knots, std::size_t k, int order, double u) {
+    if (order == 1) {
+        const double end = knots.back();
+        const bool last_span = u >= end && knots[k] < knots[k + 1] && knots[k + 1] >= end;
+        return (knots[k] <= u && u < knots[k + 1]) || last_span ? 1.0 : 0.0;
+    }
+    const auto o = static_cast<std::size_t>(order);
+    double sum = 0.0;
+    if (knots[k + o - 1] > knots[k])
+        sum += (u - knots[k]) / (knots[k + o - 1] - knots[k]) *
+               cox_de_boor_basis(knots, k, order - 1, u);
+    if (knots[k + o] > knots[k + 1])
+        sum += (knots[k + o] - u) / (knots[k + o] - knots[k + 1]) *
+               cox_de_boor_basis(knots, k + 1, order - 1, u);
+    return sum;
+}
+
+glm::dvec3 spline_at(const std::vector<glm::dvec3>& points, const std::vector<double>& knots,
+                     double u) {
+    glm::dvec3 p(0.0);
+    for (std::size_t k = 0; k < points.size(); ++k)
+        p += cox_de_boor_basis(knots, k, 4, u) * points[k];
+    return p;
+}
+
+// cpfg's curve at its own parameter u in [0, 1], written from its definition: uniform knots
+// 0, 1, 2, ... for the B-splines, whose parameter runs over the spans 3 .. count; clamped knots for
+// bspline-endpoint; de Casteljau on each Bezier segment.
+glm::dvec3 reference_point(const ramus::ViewCurve& c, double u) {
+    const std::size_t n = c.points.size();
+    using Type = ramus::ViewCurve::Type;
+    if (c.type == Type::bezier) {
+        const std::size_t segments = 1 + (n - 4) / 3;
+        const std::size_t s = std::min(static_cast<std::size_t>(u * segments), segments - 1);
+        const double v = u * segments - s;
+        glm::dvec3 q[4];
+        for (std::size_t i = 0; i < 4; ++i)
+            q[i] = c.points[3 * s + i];
+        for (int r = 1; r < 4; ++r)
+            for (int j = 0; j < 4 - r; ++j)
+                q[j] = (1 - v) * q[j] + v * q[j + 1];
+        return q[0];
+    }
+    std::vector<double> knots(n + 4);
+    if (c.type == Type::bspline_endpoint) {
+        for (std::size_t j = 0; j < knots.size(); ++j)
+            knots[j] = static_cast<double>(std::clamp<std::ptrdiff_t>(
+                static_cast<std::ptrdiff_t>(j) - 3, 0, static_cast<std::ptrdiff_t>(n) - 3));
+        return spline_at(c.points, knots, u * static_cast<double>(n - 3));
+    }
+    for (std::size_t j = 0; j < knots.size(); ++j)
+        knots[j] = static_cast<double>(j);
+    // The parameter over the spans 3 .. n; the end as the limit from inside the last span.
+    const double v = std::min(3.0 + u * static_cast<double>(n - 3), static_cast<double>(n) - 1e-12);
+    glm::dvec3 p(0.0);
+    for (std::size_t k = 0; k < n; ++k)
+        p += cox_de_boor_basis(knots, k, 4, v) * c.points[k];
+    return p;
+}
+
+ramus::ViewCurve curve_of(const std::string& text, std::uint32_t samples = 100,
+                          std::vector<ramus::Diagnostic>* warnings = nullptr) {
+    static int serial = 0;
+    std::string name = std::to_string(serial++); // (GCC 12 warns falsely at "c" + ...)
+    name += ".crv";
+    const auto path = scratch("curves") / name;
+    write(path, text);
+    return ramus::read_curve(path.string(), samples, warnings);
+}
+
+const std::string square_points = "0 0\n1 0\n1 1\n0 1\n";
+
+TEST(ViewCurves, EveryTypeMatchesItsDefinition) {
+    for (const char* type :
+         {"bspline", "bspline-closed", "bspline-endpoint", "bspline-phantom", "bezier"}) {
+        const auto c = curve_of(std::string("points: 7\ntype: ") + type +
+                                "\ndim: 3\n0 0 0\n1 0 0.5\n2 1 0\n2 2 1\n1 3 0\n0 3 2\n-1 2 1\n");
+        for (double u = 0.0; u <= 1.0 + 1e-12; u += 1.0 / 40) {
+            const glm::dvec3 mine = c.point(u), theirs = reference_point(c, std::min(u, 1.0));
+            EXPECT_NEAR(glm::length(mine - theirs), 0.0, 1e-9) << type << " u=" << u;
+        }
+    }
+}
+
+TEST(ViewCurves, HandComputedPoints) {
+    using glm::dvec3;
+    // Uniform B-spline on a square: the ends are (P0 + 4 P1 + P2) / 6 and (P1 + 4 P2 + P3) / 6.
+    const auto open = curve_of("points: 4\n" + square_points);
+    EXPECT_NEAR(glm::length(open.point(0) - dvec3(5.0 / 6, 1.0 / 6, 0)), 0, 1e-12);
+    EXPECT_NEAR(glm::length(open.point(1) - dvec3(5.0 / 6, 5.0 / 6, 0)), 0, 1e-12);
+    // Closed: the end meets the start; the middle of the square's first span.
+    const auto closed = curve_of("points: 4\ntype: bspline-closed\n" + square_points);
+    EXPECT_EQ(closed.points.size(), 7u);
+    EXPECT_NEAR(glm::length(closed.point(0) - closed.point(1)), 0, 1e-12);
+    EXPECT_NEAR(glm::length(closed.point(0) - dvec3(5.0 / 6, 1.0 / 6, 0)), 0, 1e-12);
+    // Phantom and endpoint curves pass through their first and last points.
+    for (const char* type : {"bspline-phantom", "bspline-endpoint"}) {
+        const auto c = curve_of(std::string("points: 4\ntype: ") + type + "\n" + square_points);
+        EXPECT_NEAR(glm::length(c.point(0) - dvec3(0, 0, 0)), 0, 1e-12) << type;
+        EXPECT_NEAR(glm::length(c.point(1) - dvec3(0, 1, 0)), 0, 1e-12) << type;
+    }
+    // Bezier: its ends, and the middle (P0 + 3 P1 + 3 P2 + P3) / 8; a second segment's start.
+    const auto bezier = curve_of("points: 7\ntype: bezier\n" + square_points + "-1 1\n-1 0\n0 0\n");
+    EXPECT_NEAR(glm::length(bezier.point(0.25) - dvec3(0.75, 0.5, 0)), 0, 1e-12);
+    EXPECT_NEAR(glm::length(bezier.point(0.5) - dvec3(0, 1, 0)), 0, 1e-12);
+    EXPECT_NEAR(glm::length(bezier.point(1) - dvec3(0, 0, 0)), 0, 1e-12);
+    // Multiplicity (dim: 4) repeats a point: a uniform B-spline through a tripled point hits it.
+    const auto corner = curve_of("points: 3\ndim: 4\n0 0 0 1\n1 0 0 3\n1 1 0 1\n");
+    EXPECT_EQ(corner.points.size(), 5u);
+    EXPECT_NEAR(glm::length(corner.point(0.5) - dvec3(1, 0, 0)), 0, 1e-12);
+}
+
+TEST(ViewCurves, TheParameterIsTheFractionOfTheLength) {
+    // A Bezier along x whose speed varies: at_length(t) is at x = t (the curve is 1 long).
+    const auto line = curve_of("points: 4\ntype: bezier\n0 0\n0.05 0\n0.1 0\n1 0\n");
+    EXPECT_LT(line.point(0.5).x, 0.3); // the parameter's middle is far from the length's
+    for (double t = 0.0; t <= 1.0; t += 0.05)
+        EXPECT_NEAR(line.at_length(t).x, t, 2e-3) << t;
+    EXPECT_EQ(line.at_length(-2).x, line.at_length(0).x); // clamped, as cpfg
+    EXPECT_EQ(line.at_length(9).x, line.at_length(1).x);
+    // A bent 3-D curve: the length up to at_length(t), measured on a fine polyline, is t of the
+    // whole (to the table's 100 samples).
+    const auto bend = ramus::read_curve(data + "bend.crv");
+    EXPECT_EQ(bend.points.size(), 6u);
+    EXPECT_EQ(bend.samples, 100u);
+    std::vector<glm::dvec3> fine;
+    for (int i = 0; i <= 20000; ++i)
+        fine.push_back(reference_point(bend, i / 20000.0));
+    std::vector<double> along(1, 0.0);
+    for (std::size_t i = 1; i < fine.size(); ++i)
+        along.push_back(along.back() + glm::length(fine[i] - fine[i - 1]));
+    for (double t = 0.1; t < 1.0; t += 0.1) {
+        const glm::dvec3 p = bend.at_length(t);
+        std::size_t nearest = 0;
+        for (std::size_t i = 0; i < fine.size(); ++i)
+            if (glm::length(fine[i] - p) < glm::length(fine[nearest] - p)) nearest = i;
+        EXPECT_LT(glm::length(fine[nearest] - p), 1e-3) << t; // on the curve
+        EXPECT_NEAR(along[nearest] / along.back(), t, 2e-3) << t;
+    }
+    // Fewer samples: a coarser table, the same ends.
+    const auto coarse = ramus::read_curve(data + "bend.crv", 3);
+    EXPECT_NEAR(glm::length(coarse.at_length(1) - bend.at_length(1)), 0, 1e-12);
+    EXPECT_GT(glm::length(coarse.at_length(0.3) - bend.at_length(0.3)), 1e-4);
+}
+
+TEST(ViewCurves, ErrorsNameFileLineColumn) {
+    const auto error = [](const std::string& text) {
+        return first_error([&] { (void)curve_of(text); });
+    };
+    EXPECT_NE(error("points: 4\n0 0\n1 0 2\n")
+                  .find(".crv:3:5: error: unexpected '2' after a point "
+                        "of dimension 2"),
+              std::string::npos);
+    EXPECT_NE(error("points: 4\n0 0\n1 0\n")
+                  .find(".crv:4:1: error: expected 4 points after "
+                        "'points:' (line 1), found 2"),
+              std::string::npos);
+    EXPECT_NE(error("points: 2\n0 0\n1 0\n2 0\n").find(".crv:4:1: error: more points than the 2"),
+              std::string::npos);
+    EXPECT_NE(error("points: 3\n0 0\n1 0\n2 0\n")
+                  .find(".crv:1:1: error: a curve of type bspline "
+                        "needs at least 4 control points, got 3"),
+              std::string::npos);
+    EXPECT_NE(error("0 0\n").find(".crv:1:1: error: expected 'points:' before the first point"),
+              std::string::npos);
+    EXPECT_NE(error("points: 4\ntype: bezier-surface\n")
+                  .find(".crv:2:7: error: type "
+                        "bezier-surface is a patch"),
+              std::string::npos);
+    EXPECT_NE(error("points: 4\ndim: 3\n0 0\n")
+                  .find(".crv:3:1: error: a point of dimension 3 "
+                        "('dim:') needs 3 numbers, found 2"),
+              std::string::npos);
+    EXPECT_NE(error("points: 1\n0 x\n")
+                  .find(".crv:2:3: error: expected a coordinate of a point, "
+                        "found 'x'"),
+              std::string::npos);
+    std::vector<ramus::Diagnostic> warnings;
+    (void)curve_of("points: 5\ntype: spiral\ncolor: 3\n" + square_points + "2 2\n", 100, &warnings);
+    ASSERT_EQ(warnings.size(), 2u);
+    EXPECT_EQ(warnings[0].format(false).substr(warnings[0].format(false).find(".crv:")),
+              ".crv:2:7: warning: curve type 'spiral' is read as bspline (as cpfg does; the types "
+              "are bspline, bspline-closed, bspline-endpoint, bspline-phantom and bezier)");
+    EXPECT_EQ(warnings[1].line, 3);
+    // In the view file: the samples, a missing file at its name.
+    EXPECT_NE(first_error([&] {
+                  (void)view_of("curve: bend.crv 1\n");
+              }).find("test.v:1:17: error: a curve needs at least 2 samples"),
+              std::string::npos);
+    EXPECT_NE(first_error([&] {
+                  (void)view_of("curve: nowhere.crv\n");
+              }).find("test.v:1:8: error: cannot open the curve file"),
+              std::string::npos);
+}
+
+TEST(ViewCurvesInExpressions, CurveXYZEvaluateAndCheckTheirId) {
+    const auto view = view_of("curve: bend.crv\ncurve: bend.crv 10\n");
+    ASSERT_EQ(view->curves.size(), 2u);
+    const ramus::ViewCurve& bend = view->curves[0];
+    const auto constant =
+        parse_with("axiom: A(curveX(1, 0.5), curveY(1, 0.5), curveZ(2, 1))\n", view);
+    EXPECT_DOUBLE_EQ(constant.axiom().params(0)[0], bend.at_length(0.5).x);
+    EXPECT_DOUBLE_EQ(constant.axiom().params(0)[1], bend.at_length(0.5).y);
+    EXPECT_DOUBLE_EQ(constant.axiom().params(0)[2], view->curves[1].at_length(1).z);
+    const auto computed =
+        parse_with("axiom: A(0.25)\nA(t) --> B(curveX(1, t * 2), curveY(3 - 2, t), curveZ(1, t), "
+                   "curveX(1 + t * 8, 0.5))\n",
+                   view);
+    ramus::DeriveOptions one;
+    one.steps = 1;
+    const ramus::Word word = ramus::derive(computed, one).word;
+    EXPECT_DOUBLE_EQ(word.params(0)[0], bend.at_length(0.5).x);
+    EXPECT_DOUBLE_EQ(word.params(0)[1], bend.at_length(0.25).y);
+    EXPECT_DOUBLE_EQ(word.params(0)[2], bend.at_length(0.25).z);
+    EXPECT_EQ(word.params(0)[3], 0.0); // a computed curve number out of range: 0, as cpfg
+    // A curve number out of range, a view with no curves, no view at all: where it is used.
+    EXPECT_EQ(first_error([&] { (void)parse_with("axiom: A(1, curveY(3, 0))\n", view); }),
+              "test.l:1:13: error: curveY(3, ...): the view file " + data +
+                  "test.v has curves 1 to 2");
+    EXPECT_EQ(first_error([&] { (void)parse_with("axiom: A(curveZ(1, 0))\n", view_of("")); }),
+              "test.l:1:10: error: curveZ(): the view file " + data +
+                  "test.v names no curve ('curve:')");
     EXPECT_NE(first_error([&] {
                   (void)ramus::Grammar::parse("axiom: A(curveX(1, 0))\n");
-              }).find("not supported by Ramus yet"),
+              }).find("<grammar>:1:10: error: curveX() needs the curves of a view file"),
               std::string::npos);
 }
 

@@ -813,6 +813,7 @@ View parse_view(std::string_view text, const std::string& path, std::vector<Diag
     std::vector<Diagnostic> errors;
     bool functions_replaced = false;
     bool have_tropism_line = false;
+    std::uint64_t curve_samples = 0;
     // Reads a file the view names; one that cannot be read is an error at its name.
     const auto reading = [](const Token& file, const auto& read) {
         try {
@@ -1020,6 +1021,13 @@ View parse_view(std::string_view text, const std::string& path, std::vector<Diag
                     throw Failure{file.line, file.column,
                                   "more than " + std::to_string(limits.max_curves) +
                                       " curves (ViewLimits::max_curves)"};
+                // Each sample is a point of the curve: the whole view's are bounded.
+                curve_samples += samples;
+                if (curve_samples > limits.max_curve_samples)
+                    throw Failure{file.line, file.column,
+                                  "the curves ask for more than " +
+                                      std::to_string(limits.max_curve_samples) +
+                                      " samples in all (ViewLimits::max_curve_samples)"};
                 reading(file, [&] {
                     view.curves.push_back(read_curve(beside(file.text), samples, warnings, limits));
                 });

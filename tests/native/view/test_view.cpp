@@ -544,6 +544,15 @@ TEST(ViewCurves, ErrorsNameFileLineColumn) {
                   (void)view_of("curve: nowhere.crv\n");
               }).find("test.v:1:8: error: cannot open the curve file"),
               std::string::npos);
+    ramus::ViewLimits few;
+    few.max_curve_samples = 150;
+    EXPECT_NE(first_error([&] {
+                  (void)ramus::parse_view("curve: bend.crv\ncurve: bend.crv\n", data + "test.v",
+                                          nullptr, few);
+              })
+                  .find("test.v:2:8: error: the curves ask for more than 150 samples in all "
+                        "(ViewLimits::max_curve_samples)"),
+              std::string::npos);
 }
 
 TEST(ViewCurvesInExpressions, CurveXYZEvaluateAndCheckTheirId) {

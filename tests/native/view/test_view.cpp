@@ -618,7 +618,7 @@ TEST(ViewFile, DamagedFilesGiveErrorsNotCrashes) {
         state = state * 6364136223846793005ull + 1442695040888963407ull;
         return static_cast<std::uint32_t>(state >> 33);
     };
-    for (const char* name : {"herb.v", "taper.func", "shapes.fset", "leaf.s"}) {
+    for (const char* name : {"herb.v", "taper.func", "shapes.fset", "leaf.s", "bend.crv"}) {
         std::ifstream in(data + name, std::ios::binary);
         const std::string original((std::istreambuf_iterator<char>(in)),
                                    std::istreambuf_iterator<char>());
@@ -638,6 +638,10 @@ TEST(ViewFile, DamagedFilesGiveErrorsNotCrashes) {
                     (void)ramus::read_view(file);
                 } else if (std::string(name) == "leaf.s") {
                     (void)ramus::read_patch_surface(file, "L", 1.0, 0, 0);
+                } else if (std::string(name) == "bend.crv") {
+                    const ramus::ViewCurve c = ramus::read_curve(file);
+                    for (const double t : {0.0, 0.4, 1.0})
+                        EXPECT_TRUE(std::isfinite(c.at_length(t).y));
                 } else {
                     std::vector<ramus::ViewFunction> out;
                     ramus::read_functions(file, out);

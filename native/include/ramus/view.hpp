@@ -86,14 +86,15 @@ struct View {
 
 // Limits of what a view file may make (each a message naming it when passed).
 struct ViewLimits {
-    std::uint32_t max_precision = 64;             // a surface's S and T (cpfg stops at 10)
-    std::uint32_t max_patches = 10'000;           // patches in one .s file
-    std::uint32_t max_points = 100'000;           // control points in one function
-    std::uint32_t max_samples = 1'000'000;        // `samples:` of one function
-    std::uint32_t max_functions = 10'000;         // functions of one view
-    std::uint32_t max_curves = 10'000;            // curves of one view
-    std::uint64_t max_curve_samples = 10'000'000; // samples of all the curves of one view
-    std::uint64_t max_file_bytes = 64u << 20;     // any file the view reads
+    std::uint32_t max_precision = 64;                // a surface's S and T (cpfg stops at 10)
+    std::uint32_t max_patches = 10'000;              // patches in one .s file
+    std::uint32_t max_points = 100'000;              // control points in one function
+    std::uint32_t max_samples = 1'000'000;           // `samples:` of one function
+    std::uint32_t max_functions = 10'000;            // functions of one view
+    std::uint64_t max_function_samples = 10'000'000; // samples of all the functions of one view
+    std::uint32_t max_curves = 10'000;               // curves of one view
+    std::uint64_t max_curve_samples = 10'000'000;    // samples of all the curves of one view
+    std::uint64_t max_file_bytes = 64u << 20;        // any file the view reads
 };
 
 // Reads the view file at `path` and the .func/.fset/.s files it names (relative to its folder).

@@ -246,9 +246,11 @@ void read_points(TokenStream& in, ViewFunction& f, const ViewLimits& limits, boo
     }
 }
 
-// One function in either format, at the stream's cursor.
+// One function in either format, at the stream's cursor; `samples_before`: the samples of the
+// view's functions read before it (each sample is an evaluation when it is tabulated, so the
+// whole view's are bounded, as the curves' are).
 ViewFunction read_one_function(TokenStream& in, const std::string& file, std::uint32_t samples,
-                               const ViewLimits& limits) {
+                               const ViewLimits& limits, std::uint64_t samples_before) {
     ViewFunction f;
     f.file = file;
     f.name = std::filesystem::path(file).stem().string();
@@ -270,7 +272,13 @@ ViewFunction read_one_function(TokenStream& in, const std::string& file, std::ui
         in.expect("name:");
         f.name = in.take("a name").text;
         in.expect("samples:");
+        const auto [sline, scolumn] = in.here();
         f.samples = in.whole("the number of samples", limits.max_samples);
+        if (samples_before + f.samples > limits.max_function_samples)
+            throw Failure{sline, scolumn,
+                          "the functions ask for more than " +
+                              std::to_string(limits.max_function_samples) +
+                              " samples in all (ViewLimits::max_function_samples)"};
         // funcedit's editing aids, which say nothing about the curve.
         if (in.accept("background:")) in.skip_line();
         if (in.accept("backgroundXY:")) in.skip_line();
@@ -650,6 +658,9 @@ void read_functions(const std::string& path, std::vector<ViewFunction>& out,
                     const ViewLimits& limits) {
     const std::string text = read_whole_file(path, limits.max_file_bytes, "function");
     TokenStream in(text, path);
+    std::uint64_t samples_before = 0;
+    for (const ViewFunction& f : out)
+        samples_before += f.samples;
     try {
         if (in.accept("funcgalleryver")) {
             (void)in.whole("the gallery's major version", 99);
@@ -660,10 +671,11 @@ void read_functions(const std::string& path, std::vector<ViewFunction>& out,
                 if (out.size() >= limits.max_functions)
                     in.fail("more than " + std::to_string(limits.max_functions) +
                             " functions (ViewLimits::max_functions)");
-                out.push_back(read_one_function(in, path, 0, limits));
+                out.push_back(read_one_function(in, path, 0, limits, samples_before));
+                samples_before += out.back().samples;
             }
         } else {
-            out.push_back(read_one_function(in, path, 0, limits));
+            out.push_back(read_one_function(in, path, 0, limits, samples_before));
         }
         if (!in.done()) in.fail("unexpected '" + in.peek()->text + "' after the last point");
     } catch (const Failure& f) {
@@ -1000,6 +1012,15 @@ View parse_view(std::string_view text, const std::string& path, std::vector<Diag
                 if (samples != 0)
                     for (std::size_t i = before; i < view.functions.size(); ++i)
                         if (view.functions[i].samples == 0) {
+                            std::uint64_t total = samples;
+                            for (const ViewFunction& f : view.functions)
+                                total += f.samples;
+                            if (total > limits.max_function_samples)
+                                throw Failure{file.line, file.column,
+                                              "the functions ask for more than " +
+                                                  std::to_string(limits.max_function_samples) +
+                                                  " samples in all "
+                                                  "(ViewLimits::max_function_samples)"};
                             view.functions[i].samples = samples;
                             tabulate(view.functions[i]);
                         }

@@ -555,6 +555,30 @@ TEST(ViewCurves, ErrorsNameFileLineColumn) {
               std::string::npos);
 }
 
+// Each function sample is an evaluation when the function is tabulated: the whole view's are
+// bounded (a .fset of many functions of a million samples each would otherwise take hours).
+TEST(ViewFunctions, AllTheFunctionsSamplesAreBounded) {
+    ramus::ViewLimits few;
+
+    few.max_function_samples = 15;
+    EXPECT_NE(first_error([&] {
+                  (void)ramus::parse_view("function set: shapes.fset\n", data + "test.v", nullptr,
+                                          few);
+              })
+                  .find("shapes.fset:5:10: error: the functions ask for more than 15 samples in "
+                        "all (ViewLimits::max_function_samples)"),
+              std::string::npos);
+    EXPECT_NE(first_error([&] {
+                  (void)ramus::parse_view("function: taper.func 10\nfunction: taper.func 10\n",
+                                          data + "test.v", nullptr, few);
+              }).find("test.v:2:11: error: the functions ask for more than 15 samples in all"),
+              std::string::npos);
+    few.max_function_samples = 20;
+    EXPECT_EQ(ramus::parse_view("function set: shapes.fset\n", data + "test.v", nullptr, few)
+                  .functions.size(),
+              2u);
+}
+
 TEST(ViewCurvesInExpressions, CurveXYZEvaluateAndCheckTheirId) {
     const auto view = view_of("curve: bend.crv\ncurve: bend.crv 10\n");
     ASSERT_EQ(view->curves.size(), 2u);

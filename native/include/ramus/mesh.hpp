@@ -15,6 +15,10 @@
 
 namespace ramus {
 
+namespace mesh_detail {
+class KnotPatchCache; // mesher.hpp
+}
+
 // An indexed triangle mesh with per-vertex attributes, laid out as the Blender add-on and the
 // Python module hand it on (float32 positions, int32 indices). Triangles are counter-clockwise
 // seen from outside.
@@ -70,6 +74,11 @@ struct MeshOptions {
     // the tree's thickest branch, so the trunk gets 4 wraps whatever the grammar's units.
     double bark_tile_width = 0.0;
     Control control;
+    // Where set, a knot whose patch input (rings, budgets, interval) equals one this cache has
+    // seen takes that patch instead of building it again: build_lods meshes one skeleton many
+    // times, and most knots are the same from run to run. The mesh is the same byte for byte.
+    // Not owned; used on the calling thread only.
+    mesh_detail::KnotPatchCache* knot_patch_cache = nullptr;
 };
 
 // What the direct method did, for statistics and tests.

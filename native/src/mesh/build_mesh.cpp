@@ -50,7 +50,10 @@ void fill_triangle_colours(Mesh& mesh, const Skeleton& skeleton, const TreeRings
     }
 }
 
-Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
+// With `count_only` set, stops at step 6's size check and stores the triangle total there (no
+// triangle, attribute or UV is made): what build_lods needs to choose a setting.
+Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out,
+                std::uint64_t* count_only = nullptr) {
     MeshStats stats;
     const InputScale scale = validate_and_scale(skeleton, options);
     check_segment_triangles(skeleton, scale, options);
@@ -73,6 +76,11 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     // 6. Size check, then triangles.
     const std::uint64_t triangle_total =
         check_mesh_size(tree_rings, refined_knots, plans, vertices, options);
+    if (count_only != nullptr) {
+        *count_only = triangle_total;
+        if (stats_out != nullptr) *stats_out = stats;
+        return {};
+    }
 
     Mesh mesh;
     mesh.triangles.reserve(static_cast<std::size_t>(triangle_total) * 3);
@@ -107,6 +115,12 @@ bool all_finite(const std::vector<float>& values) {
 }
 
 } // namespace
+
+std::uint64_t count_mesh_triangles(const Skeleton& skeleton, const MeshOptions& options) {
+    std::uint64_t count = 0;
+    build_mesh(skeleton, options, nullptr, &count);
+    return count;
+}
 
 } // namespace mesh_detail
 

@@ -430,11 +430,13 @@ Mesh mesh_from_wedges(const Mesh& mesh, const Wedges& w, const std::vector<unsig
 // Simplifies `mesh` (with its wind data) towards `target` triangles. meshoptimizer 0.18 does not
 // test the link condition, so a collapse on a thin tube can leave an edge with four triangles;
 // every result is checked (is_closed_sphere_mesh, the same number of pieces) and a broken one
-// thrown away. The target is then bisected between the budget and the input's count for the
-// fewest triangles that hold (meshoptimizer is greedy, so a gentler target skips the late bad
-// collapses). Returns false when no result held; `rejected` counts the broken ones.
-bool simplify_mesh(Mesh& mesh, WindAttributes& wind, std::uint64_t target, std::uint64_t& rejected,
-                   double& world_error) {
+// thrown away. The gentlest target that still meets the budget (`most`, its upper end) is tried
+// first: meshoptimizer is greedy, so when stopping there already breaks the mesh, stopping later
+// almost never mends it, and a result above `most` would be thrown away by the pruning that
+// follows. When it holds, `target` is tried for a result nearer the budget. Returns false when no
+// result held; `rejected` counts the broken ones.
+bool simplify_mesh(Mesh& mesh, WindAttributes& wind, std::uint64_t target, std::uint64_t most,
+                   std::uint64_t& rejected, double& world_error) {
     std::size_t pieces = 0;
     if (!is_closed_sphere_mesh(mesh.triangles, mesh.vertex_count(), &pieces)) return false;
     const Wedges wedges = make_wedges(mesh);
@@ -460,19 +462,17 @@ bool simplify_mesh(Mesh& mesh, WindAttributes& wind, std::uint64_t target, std::
     std::vector<std::uint32_t> best_kept;
     float best_error = 0.0f;
     bool found = false;
-    std::uint64_t lo = target, hi = mesh.triangle_count();
-    for (int run = 0; run < 3 && lo < hi; ++run) {
-        const std::uint64_t ask = run == 0 ? lo : lo + (hi - lo) / 2;
+    const std::uint64_t gentlest = std::min<std::uint64_t>(most, mesh.triangle_count());
+    for (const std::uint64_t ask : {gentlest, target}) {
+        if (ask < target || (found && ask >= gentlest)) continue;
         Mesh out;
         std::vector<std::uint32_t> kept;
         float error = 0.0f;
         if (attempt(ask, out, kept, error)) {
             found = true;
             best = std::move(out), best_kept = std::move(kept), best_error = error;
-            hi = ask;
-            if (run == 0) break;
-        } else {
-            lo = ask + 1;
+        } else if (!found) {
+            break;
         }
     }
     if (!found) return false;
@@ -644,6 +644,10 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
     mesh_options.measure_fidelity = false;
     mesh_options.uvs = grow_options.uvs;
     mesh_options.bark_tile_width = grow_options.bark_tile_width;
+    // The levels mesh one skeleton up to a dozen times (settings, pruning, the final mesh with
+    // UVs); a knot untouched by pruning keeps its patch from one run to the next.
+    mesh_detail::KnotPatchCache patch_cache;
+    mesh_options.knot_patch_cache = &patch_cache;
 #if RAMUS_HAVE_MESHOPTIMIZER
     const bool simplify = options.simplify && simplifier().simplify != nullptr;
 #else
@@ -681,15 +685,16 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
     add_setting(3, 1.0, false, 2);
     add_setting(3, 1.0, false, 3);
     add_setting(3, 1.0, false, 4);
-    // A setting's mesh of the skeleton less `pruned`. The search meshes without UVs (they
-    // change no triangle and cost a fifth of a mesh); a level's final mesh has them.
+    // A setting's mesh of the skeleton less `pruned`, with UVs: a level's mesh.
     const std::vector<char> none_pruned(skeleton.size(), 0);
-    const auto mesh_with = [&](std::size_t setting, const std::vector<char>& pruned, bool uvs) {
-        if (setting == 0 && pruned == none_pruned && uvs) return tree.mesh;
+    const auto use_setting = [&](std::size_t setting) {
         mesh_options.resolution = settings[setting].resolution;
         mesh_options.interval = settings[setting].interval;
         mesh_options.refine = settings[setting].refine;
-        mesh_options.uvs = uvs && grow_options.uvs;
+    };
+    const auto mesh_with = [&](std::size_t setting, const std::vector<char>& pruned) {
+        if (setting == 0 && pruned == none_pruned) return tree.mesh;
+        use_setting(setting);
         std::vector<NodeId> original_id;
         Mesh mesh = mesh_direct(
             prune_skeleton(skeleton, pruned, settings[setting].stride, original_id), mesh_options);
@@ -697,13 +702,20 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
             n = original_id[static_cast<std::size_t>(n)];
         return mesh;
     };
-    // Each setting's unpruned triangle count, meshed once, on demand; levels go coarser.
+    // The search only counts: the mesher stops before it makes a triangle (the knot patches it
+    // builds are kept in the cache for the level's mesh).
+    const auto triangles_with = [&](std::size_t setting, const std::vector<char>& pruned) {
+        if (setting == 0 && pruned == none_pruned) return static_cast<double>(lod0_triangles);
+        use_setting(setting);
+        std::vector<NodeId> original_id;
+        return static_cast<double>(mesh_detail::count_mesh_triangles(
+            prune_skeleton(skeleton, pruned, settings[setting].stride, original_id),
+            mesh_options));
+    };
+    // Each setting's unpruned triangle count, counted once, on demand; levels go coarser.
     std::vector<double> counts(settings.size(), -1.0);
-    counts[0] = static_cast<double>(lod0_triangles);
     const auto count_of = [&](std::size_t setting) {
-        if (counts[setting] < 0.0)
-            counts[setting] =
-                static_cast<double>(mesh_with(setting, none_pruned, false).triangle_count());
+        if (counts[setting] < 0.0) counts[setting] = triangles_with(setting, none_pruned);
         return counts[setting];
     };
     // Once the simplifier has failed on a level of this tree it is not tried on the coarser
@@ -759,8 +771,9 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
                 return;
             Mesh m = level.mesh;
             WindAttributes w = level.wind.branches;
-            if (simplify_mesh(m, w, level.budget_triangles, level.simplify_rejected,
-                              level.simplify_error)) {
+            if (simplify_mesh(m, w, level.budget_triangles,
+                              static_cast<std::uint64_t>(std::floor(high)),
+                              level.simplify_rejected, level.simplify_error)) {
                 level.mesh = std::move(m);
                 level.wind.branches = std::move(w);
                 level.simplified = true;
@@ -773,7 +786,7 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
         const bool prune_first =
             unpruned_count > high && (!simplify || simplifier_failed) && !prune_order.empty();
         if (!prune_first) {
-            finish_mesh(mesh_with(setting, none_pruned, true));
+            finish_mesh(mesh_with(setting, none_pruned));
             try_simplify();
         }
         // Still too many: prune the smallest branches, as few as it takes. How many is
@@ -836,9 +849,7 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
                 if (run > 0 && (m == fewest + 1 || m + 1 == most)) m = fewest + (most - fewest) / 2;
                 Candidate c;
                 c.count = std::max<std::size_t>(m, 1);
-                c.got = static_cast<double>(
-                    mesh_with(setting, pruned_nodes(skeleton, prune_order, c.count), false)
-                        .triangle_count());
+                c.got = triangles_with(setting, pruned_nodes(skeleton, prune_order, c.count));
                 const double predicted = unpruned_count * (1.0 - removed[c.count] / total);
                 if (predicted > 0.0) correction = c.got / predicted;
                 if (c.got > high)
@@ -851,8 +862,7 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
             if (!best) best = Candidate{most, 0.0};
             pruned_count = best->count;
             level.simplified = false;
-            finish_mesh(
-                mesh_with(setting, pruned_nodes(skeleton, prune_order, pruned_count), true));
+            finish_mesh(mesh_with(setting, pruned_nodes(skeleton, prune_order, pruned_count)));
             try_simplify();
         }
         pruned = pruned_nodes(skeleton, prune_order, pruned_count);

@@ -29,6 +29,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
+#include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace ramus::mesh_detail {
@@ -228,9 +231,33 @@ struct RefinedKnots {
     std::vector<char> refined;
 };
 
+// Knot patches by their exact input (MeshOptions::knot_patch_cache): the key is the input's
+// bytes (centre, branches, free points, interval), so a hit is the patch build_knot would build;
+// a knot no construction fits is kept as std::nullopt.
+class KnotPatchCache {
+public:
+    static std::string key_of(const BuiltPatch& input, double interval);
+    const std::optional<knot::KnotPatch>* find(const std::string& key) const {
+        const auto it = patches_.find(key);
+        return it == patches_.end() ? nullptr : &it->second;
+    }
+    void add(std::string key, std::optional<knot::KnotPatch> patch) {
+        patches_.emplace(std::move(key), std::move(patch));
+    }
+    std::size_t size() const { return patches_.size(); }
+
+private:
+    std::unordered_map<std::string, std::optional<knot::KnotPatch>> patches_;
+};
+
 // The stages, by file in the order build_mesh first runs them (each definition's comment says
 // what it does and why).
 struct CompositePlans; // direct_stitch.hpp
+
+// build_mesh.cpp: the triangles mesh_direct would make, counted at step 6 before any is made
+// (the refined patches are built, the rest is counted; mesh_direct's fallback to the direct
+// method where a refined vertex is not finite is not taken here).
+std::uint64_t count_mesh_triangles(const Skeleton& skeleton, const MeshOptions& options);
 
 // tree_cleanup.cpp
 InputScale validate_and_scale(const Skeleton& skeleton, const MeshOptions& options);

@@ -75,6 +75,36 @@ std::vector<char> build_patches(std::vector<BuiltPatch>& inputs,
     return ok;
 }
 
+// build_patches with the cache: the knots it holds are copied from it, the others built (on
+// threads, as without it) and added to it.
+std::vector<char> build_patches_cached(std::vector<BuiltPatch>& inputs,
+                                       const knot::KnotOptions& knot_options,
+                                       const MeshOptions& options, KnotPatchCache& cache) {
+    std::vector<char> ok(inputs.size(), 0);
+    std::vector<BuiltPatch> missing;
+    std::vector<std::size_t> missing_knot;
+    std::vector<std::string> missing_key;
+    for (std::size_t k = 0; k < inputs.size(); ++k) {
+        std::string key = KnotPatchCache::key_of(inputs[k], knot_options.interval);
+        if (const std::optional<knot::KnotPatch>* hit = cache.find(key)) {
+            if (*hit) inputs[k].patch = **hit, ok[k] = 1;
+            continue;
+        }
+        missing.push_back(std::move(inputs[k]));
+        missing_knot.push_back(k);
+        missing_key.push_back(std::move(key));
+    }
+    const std::vector<char> built_ok = build_patches(missing, knot_options, options);
+    for (std::size_t m = 0; m < missing.size(); ++m) {
+        BuiltPatch& built = inputs[missing_knot[m]];
+        built = std::move(missing[m]);
+        ok[missing_knot[m]] = built_ok[m];
+        cache.add(std::move(missing_key[m]),
+                  built_ok[m] ? std::optional<knot::KnotPatch>(built.patch) : std::nullopt);
+    }
+    return ok;
+}
+
 // Step 4a's input: every knot's branches (and wrapped tips) as drawn, with the share of its
 // segment each ring may move.
 std::vector<BuiltPatch> knot_patch_inputs(const Skeleton& skeleton, const CleanedTree& tree,
@@ -159,6 +189,19 @@ std::vector<BuiltPatch> knot_patch_inputs(const Skeleton& skeleton, const Cleane
 
 } // namespace
 
+std::string KnotPatchCache::key_of(const BuiltPatch& input, double interval) {
+    std::string key;
+    const auto put = [&key](const auto& value) {
+        key.append(reinterpret_cast<const char*>(&value), sizeof value);
+    };
+    put(interval), put(input.centre), put(input.branches.size());
+    for (const knot::KnotBranch& b : input.branches)
+        put(b.axis), put(b.radius), put(b.e1), put(b.e2), put(b.vertices), put(b.max_offset);
+    for (const dvec3& p : input.free_points)
+        put(p);
+    return key;
+}
+
 // 4a. Refinement: a patch per knot (knot.hpp). Each ring may move at most a share of its
 //     segment: the whole segment when the far end is a plain ring (less what that ring's miter
 //     excursion needs to keep the band from crossing), 0.45 of it when the far end is another
@@ -186,7 +229,10 @@ RefinedKnots refine_knots(const Skeleton& skeleton, const CleanedTree& tree, Tre
     knot::KnotOptions knot_options;
     knot_options.interval = options.interval;
     std::vector<BuiltPatch> inputs = knot_patch_inputs(skeleton, tree, tree_rings, options);
-    const std::vector<char> built_ok = build_patches(inputs, knot_options, options);
+    const std::vector<char> built_ok =
+        options.knot_patch_cache == nullptr
+            ? build_patches(inputs, knot_options, options)
+            : build_patches_cached(inputs, knot_options, options, *options.knot_patch_cache);
     for (std::size_t k = 0; k < knots.size(); ++k) {
         const Knot& knot = knots[k];
         BuiltPatch& built = inputs[k];

@@ -642,6 +642,7 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
     mesh_options.interval = grow_options.interval;
     mesh_options.threads = grow_options.threads;
     mesh_options.measure_fidelity = false;
+    mesh_options.measure_uvs = false; // the levels report no UV figures
     mesh_options.uvs = grow_options.uvs;
     mesh_options.bark_tile_width = grow_options.bark_tile_width;
     // The levels mesh one skeleton up to a dozen times (settings, pruning, the final mesh with

@@ -51,7 +51,7 @@ void fill_triangle_colours(Mesh& mesh, const Skeleton& skeleton, const TreeRings
 }
 
 // With `count_only` set, stops at step 6's size check and stores the triangle total there (no
-// triangle, attribute or UV is made): what build_lods needs to choose a setting.
+// vertex, triangle, attribute or UV is made): what build_lods needs to choose a setting.
 Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out,
                 std::uint64_t* count_only = nullptr) {
     MeshStats stats;
@@ -71,16 +71,18 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     CompositePlans plans = plan_composite_contours(tree_rings, refined_knots, options);
     // 5a. Long bands get extra rings (the contract's 1 degree floor holds for both methods).
     split_long_bands(tree_rings.rings, tree_rings.bands);
+    if (count_only != nullptr) {
+        // The triangle total needs no vertex positions (the vertex limit is checked when the
+        // mesh is made).
+        *count_only = check_mesh_size(tree_rings, refined_knots, plans, {}, options);
+        if (stats_out != nullptr) *stats_out = stats;
+        return {};
+    }
     std::vector<dvec3> vertices = place_vertices(tree_rings.rings, refined_knots.patches, options);
 
     // 6. Size check, then triangles.
     const std::uint64_t triangle_total =
         check_mesh_size(tree_rings, refined_knots, plans, vertices, options);
-    if (count_only != nullptr) {
-        *count_only = triangle_total;
-        if (stats_out != nullptr) *stats_out = stats;
-        return {};
-    }
 
     Mesh mesh;
     mesh.triangles.reserve(static_cast<std::size_t>(triangle_total) * 3);

@@ -356,35 +356,34 @@ Wedges make_wedges(const Mesh& mesh) {
     Wedges w;
     const bool uvs = mesh.corner_uvs.size() == 2 * mesh.triangles.size();
     w.corners.resize(mesh.triangles.size());
-    struct Key {
-        std::int32_t vertex;
-        float u, v;
-        bool operator==(const Key&) const = default;
-    };
-    struct KeyHash {
-        std::size_t operator()(const Key& k) const noexcept {
-            std::uint32_t u, v;
-            std::memcpy(&u, &k.u, 4);
-            std::memcpy(&v, &k.v, 4);
-            return std::hash<std::uint64_t>()((std::uint64_t(std::uint32_t(k.vertex)) << 32) ^
-                                              (std::uint64_t(u) * 0x9E3779B1u) ^ v);
-        }
-    };
-    std::unordered_map<Key, unsigned int, KeyHash> index;
-    index.reserve(mesh.vertex_count() * 2);
+    // A vertex has one wedge, or a few along a seam: each vertex's wedges are a short list
+    // (newest first), searched by UV, numbered in the order their first corner comes.
+    std::vector<std::int32_t> newest_wedge(mesh.vertex_count(), -1);
+    std::vector<std::int32_t> older_wedge; // per wedge: the vertex's previous one
+    older_wedge.reserve(mesh.vertex_count() + mesh.vertex_count() / 4);
+    w.vertex.reserve(older_wedge.capacity());
     for (std::size_t c = 0; c < mesh.triangles.size(); ++c) {
         const std::int32_t v = mesh.triangles[c];
-        const Key key{v, uvs ? mesh.corner_uvs[2 * c] : 0.0f,
-                      uvs ? mesh.corner_uvs[2 * c + 1] : 0.0f};
-        auto [it, added] = index.try_emplace(key, static_cast<unsigned int>(w.vertex.size()));
-        if (added) {
+        const float u = uvs ? mesh.corner_uvs[2 * c] : 0.0f,
+                    t = uvs ? mesh.corner_uvs[2 * c + 1] : 0.0f;
+        const auto has_this_uv = [&](std::int32_t wedge) {
+            const auto k = 2 * static_cast<std::size_t>(wedge);
+            return !uvs || (w.uv[k] == u && w.uv[k + 1] == t);
+        };
+        std::int32_t wedge = newest_wedge[static_cast<std::size_t>(v)];
+        while (wedge >= 0 && !has_this_uv(wedge))
+            wedge = older_wedge[static_cast<std::size_t>(wedge)];
+        if (wedge < 0) {
+            wedge = static_cast<std::int32_t>(w.vertex.size());
+            older_wedge.push_back(newest_wedge[static_cast<std::size_t>(v)]);
+            newest_wedge[static_cast<std::size_t>(v)] = wedge;
             w.vertex.push_back(static_cast<std::uint32_t>(v));
             const float* p = mesh.positions.data() + 3 * static_cast<std::size_t>(v);
             w.positions.insert(w.positions.end(), p, p + 3);
-            if (uvs) w.uv.insert(w.uv.end(), {key.u, key.v});
+            if (uvs) w.uv.insert(w.uv.end(), {u, t});
             w.colour.push_back(c / 3 < mesh.colour.size() ? mesh.colour[c / 3] : 0);
         }
-        w.corners[c] = it->second;
+        w.corners[c] = static_cast<unsigned int>(wedge);
     }
     return w;
 }

@@ -16,7 +16,7 @@
 namespace ramus {
 
 namespace mesh_detail {
-class KnotPatchCache; // mesher.hpp
+class KnotCache; // mesher.hpp
 }
 
 // An indexed triangle mesh with per-vertex attributes, laid out as the Blender add-on and the
@@ -74,11 +74,12 @@ struct MeshOptions {
     // the tree's thickest branch, so the trunk gets 4 wraps whatever the grammar's units.
     double bark_tile_width = 0.0;
     Control control;
-    // Where set, a knot whose patch input (rings, budgets, interval) equals one this cache has
-    // seen takes that patch instead of building it again: build_lods meshes one skeleton many
-    // times, and most knots are the same from run to run. The mesh is the same byte for byte.
-    // Not owned; used on the calling thread only.
-    mesh_detail::KnotPatchCache* knot_patch_cache = nullptr;
+    // Where set, a knot whose input (directions, radii, ring sizes, budgets, interval) equals
+    // one this cache has seen takes the patch and clearance offsets computed then instead of
+    // computing them again: build_lods meshes one skeleton many times, and most knots are the
+    // same from run to run. The mesh is the same byte for byte. Not owned; used on the calling
+    // thread only.
+    mesh_detail::KnotCache* knot_cache = nullptr;
 };
 
 // What the direct method did, for statistics and tests.

@@ -645,9 +645,9 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
     mesh_options.uvs = grow_options.uvs;
     mesh_options.bark_tile_width = grow_options.bark_tile_width;
     // The levels mesh one skeleton up to a dozen times (settings, pruning, the final mesh with
-    // UVs); a knot untouched by pruning keeps its patch from one run to the next.
-    mesh_detail::KnotPatchCache patch_cache;
-    mesh_options.knot_patch_cache = &patch_cache;
+    // UVs); a knot untouched by pruning keeps its patch and clearances from run to run.
+    mesh_detail::KnotCache knot_cache;
+    mesh_options.knot_cache = &knot_cache;
 #if RAMUS_HAVE_MESHOPTIMIZER
     const bool simplify = options.simplify && simplifier().simplify != nullptr;
 #else

@@ -30,6 +30,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -231,23 +232,37 @@ struct RefinedKnots {
     std::vector<char> refined;
 };
 
-// Knot patches by their exact input (MeshOptions::knot_patch_cache): the key is the input's
-// bytes (centre, branches, free points, interval), so a hit is the patch build_knot would build;
-// a knot no construction fits is kept as std::nullopt.
-class KnotPatchCache {
+// What the mesher computes per knot, by the knot's exact input (MeshOptions::knot_cache): the
+// patches (refine_knots) and the clearance offsets of the refinement's clean-up. A key is the
+// bytes of the whole input, so a hit is what the computation would give again; a knot no patch
+// construction fits is kept as std::nullopt.
+class KnotCache {
 public:
-    static std::string key_of(const BuiltPatch& input, double interval);
-    const std::optional<knot::KnotPatch>* find(const std::string& key) const {
-        const auto it = patches_.find(key);
-        return it == patches_.end() ? nullptr : &it->second;
+    // The bytes of `branches`, `points` and `number` (the sweep interval, or the clearance's
+    // update budget).
+    static std::string key_of(std::span<const knot::KnotBranch> branches,
+                              std::span<const dvec3> points, double number);
+    const std::optional<knot::KnotPatch>* find_patch(const std::string& key) const {
+        return find(patches_, key);
     }
-    void add(std::string key, std::optional<knot::KnotPatch> patch) {
+    void add_patch(std::string key, std::optional<knot::KnotPatch> patch) {
         patches_.emplace(std::move(key), std::move(patch));
     }
-    std::size_t size() const { return patches_.size(); }
+    const std::vector<double>* find_clearance(const std::string& key) const {
+        return find(clearances_, key);
+    }
+    void add_clearance(std::string key, std::vector<double> offsets) {
+        clearances_.emplace(std::move(key), std::move(offsets));
+    }
 
 private:
+    template <class Map> static const typename Map::mapped_type* find(const Map& map,
+                                                                      const std::string& key) {
+        const auto it = map.find(key);
+        return it == map.end() ? nullptr : &it->second;
+    }
     std::unordered_map<std::string, std::optional<knot::KnotPatch>> patches_;
+    std::unordered_map<std::string, std::vector<double>> clearances_;
 };
 
 // The stages, by file in the order build_mesh first runs them (each definition's comment says
@@ -264,7 +279,7 @@ InputScale validate_and_scale(const Skeleton& skeleton, const MeshOptions& optio
 CleanedTree merge_short_segments(const Skeleton& skeleton, const InputScale& scale,
                                  MeshStats& stats);
 void clean_up_for_refinement(CleanedTree& tree, const Skeleton& skeleton, double merge_length,
-                             MeshStats& stats);
+                             KnotCache* cache, MeshStats& stats);
 void index_children(CleanedTree& tree);
 void order_parents_first(CleanedTree& tree, const MeshOptions& options);
 void find_pieces(CleanedTree& tree);

@@ -79,18 +79,21 @@ std::vector<char> build_patches(std::vector<BuiltPatch>& inputs,
 // threads, as without it) and added to it.
 std::vector<char> build_patches_cached(std::vector<BuiltPatch>& inputs,
                                        const knot::KnotOptions& knot_options,
-                                       const MeshOptions& options, KnotPatchCache& cache) {
+                                       const MeshOptions& options, KnotCache& cache) {
     std::vector<char> ok(inputs.size(), 0);
     std::vector<BuiltPatch> missing;
     std::vector<std::size_t> missing_knot;
     std::vector<std::string> missing_key;
     for (std::size_t k = 0; k < inputs.size(); ++k) {
-        std::string key = KnotPatchCache::key_of(inputs[k], knot_options.interval);
-        if (const std::optional<knot::KnotPatch>* hit = cache.find(key)) {
-            if (*hit) inputs[k].patch = **hit, ok[k] = 1;
+        BuiltPatch& input = inputs[k];
+        std::vector<dvec3> points{input.centre};
+        points.insert(points.end(), input.free_points.begin(), input.free_points.end());
+        std::string key = KnotCache::key_of(input.branches, points, knot_options.interval);
+        if (const std::optional<knot::KnotPatch>* hit = cache.find_patch(key)) {
+            if (*hit) input.patch = **hit, ok[k] = 1;
             continue;
         }
-        missing.push_back(std::move(inputs[k]));
+        missing.push_back(std::move(input));
         missing_knot.push_back(k);
         missing_key.push_back(std::move(key));
     }
@@ -99,7 +102,7 @@ std::vector<char> build_patches_cached(std::vector<BuiltPatch>& inputs,
         BuiltPatch& built = inputs[missing_knot[m]];
         built = std::move(missing[m]);
         ok[missing_knot[m]] = built_ok[m];
-        cache.add(std::move(missing_key[m]),
+        cache.add_patch(std::move(missing_key[m]),
                   built_ok[m] ? std::optional<knot::KnotPatch>(built.patch) : std::nullopt);
     }
     return ok;
@@ -189,15 +192,16 @@ std::vector<BuiltPatch> knot_patch_inputs(const Skeleton& skeleton, const Cleane
 
 } // namespace
 
-std::string KnotPatchCache::key_of(const BuiltPatch& input, double interval) {
+std::string KnotCache::key_of(std::span<const knot::KnotBranch> branches,
+                              std::span<const dvec3> points, double number) {
     std::string key;
     const auto put = [&key](const auto& value) {
         key.append(reinterpret_cast<const char*>(&value), sizeof value);
     };
-    put(interval), put(input.centre), put(input.branches.size());
-    for (const knot::KnotBranch& b : input.branches)
+    put(number), put(branches.size());
+    for (const knot::KnotBranch& b : branches)
         put(b.axis), put(b.radius), put(b.e1), put(b.e2), put(b.vertices), put(b.max_offset);
-    for (const dvec3& p : input.free_points)
+    for (const dvec3& p : points)
         put(p);
     return key;
 }
@@ -230,9 +234,9 @@ RefinedKnots refine_knots(const Skeleton& skeleton, const CleanedTree& tree, Tre
     knot_options.interval = options.interval;
     std::vector<BuiltPatch> inputs = knot_patch_inputs(skeleton, tree, tree_rings, options);
     const std::vector<char> built_ok =
-        options.knot_patch_cache == nullptr
+        options.knot_cache == nullptr
             ? build_patches(inputs, knot_options, options)
-            : build_patches_cached(inputs, knot_options, options, *options.knot_patch_cache);
+            : build_patches_cached(inputs, knot_options, options, *options.knot_cache);
     for (std::size_t k = 0; k < knots.size(); ++k) {
         const Knot& knot = knots[k];
         BuiltPatch& built = inputs[k];

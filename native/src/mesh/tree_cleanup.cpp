@@ -117,13 +117,28 @@ CleanedTree merge_short_segments(const Skeleton& skeleton, const InputScale& sca
     return tree;
 }
 
+namespace {
+
+// knot::clearance_offsets, taken from the cache where it holds this knot's input.
+std::vector<double> clearance_of(const std::vector<knot::KnotBranch>& branches,
+                                 std::size_t max_updates, KnotCache* cache) {
+    if (cache == nullptr) return knot::clearance_offsets(branches, max_updates);
+    std::string key = KnotCache::key_of(branches, {}, static_cast<double>(max_updates));
+    if (const std::vector<double>* hit = cache->find_clearance(key)) return *hit;
+    std::vector<double> offsets = knot::clearance_offsets(branches, max_updates);
+    cache->add_clearance(std::move(key), offsets);
+    return offsets;
+}
+
+} // namespace
+
 // 2a. Refinement: a knot child whose first segment is shorter than the knot needs and whose
 //     branch goes on nearly straight is absorbed: its node gets no ring and the branch's next
 //     node becomes the knot's child ("skip ahead", JUNCTIONS.md §3.6). Narrowing the knot
 //     instead would leave the full tubes beyond overlapping each other. The need is the hull's
 //     clearance offset for the knot's directions (the sweep needs about as much).
 void clean_up_for_refinement(CleanedTree& tree, const Skeleton& skeleton, double merge_length,
-                             MeshStats& stats) {
+                             KnotCache* cache, MeshStats& stats) {
     const std::size_t node_count = skeleton.size();
     std::vector<NodeId>& representative = tree.representative;
     std::vector<NodeId>& kept_parent = tree.kept_parent;
@@ -207,7 +222,7 @@ void clean_up_for_refinement(CleanedTree& tree, const Skeleton& skeleton, double
                 child.radius = radius[static_cast<std::size_t>(c)];
                 branches.push_back(child);
             }
-            const std::vector<double> need = knot::clearance_offsets(branches, clearance_budget);
+            const std::vector<double> need = clearance_of(branches, clearance_budget, cache);
             if (!std::isfinite(need[0])) clearance_budget = knot::clearance_updates / 20;
             for (std::size_t k = 0; k < kids.size() && !changed; ++k) {
                 const auto c = static_cast<std::size_t>(kids[k]);

@@ -71,6 +71,57 @@ void apply_crossing_rule(std::vector<Ring>& rings, const std::vector<Band>& band
         stats.shrunk_rings += ring.scale < 1.0 ? 1 : 0;
 }
 
+namespace {
+
+// The shortest edge of a ring (the crossing rule's scale included).
+double ring_edge(const Ring& ring) {
+    return 2.0 * ring.radius * ring.scale * std::sin(0.5 * two_pi / ring.count);
+}
+
+// The pieces split_long_bands cuts the band from `lower` to `upper` into (1: not cut), and the
+// cutting rule for the band: the next cut (as a share of the band) after the one at t, for
+// pieces of `aspect` times the shorter ring edge at their ends. Edges are interpolated linearly
+// (an extra ring's own edge is at least that: it takes the smaller vertex count), so a taper is
+// cut geometrically towards its thin end and needs few rings.
+struct BandCut {
+    double e_lower = 0.0, slope = 0.0, length = 0.0;
+    std::int64_t pieces = 1;
+    double step(double aspect, double t) const {
+        return t + aspect * (e_lower + t * slope) / (length - aspect * std::min(slope, 0.0));
+    }
+};
+
+BandCut band_cut(const Ring& lower, const Ring& upper) {
+    BandCut cut;
+    cut.length = glm::distance(lower.center, upper.center);
+    cut.e_lower = ring_edge(lower);
+    const double e_upper = ring_edge(upper);
+    cut.slope = e_upper - cut.e_lower; // edge change over the whole band
+    if (!(cut.length > max_band_aspect * std::min(cut.e_lower, e_upper))) return cut;
+    // The piece count is the least that max_band_aspect allows.
+    std::int64_t pieces = 0;
+    for (double t = 0.0; t < 1.0 && pieces < max_band_pieces; ++pieces)
+        t = cut.step(max_band_aspect, t);
+    cut.pieces = std::max<std::int64_t>(pieces, 1);
+    return cut;
+}
+
+} // namespace
+
+std::uint64_t long_band_triangles(const std::vector<Ring>& rings, const std::vector<Band>& bands) {
+    std::uint64_t extra = 0;
+    for (const Band& band : bands) {
+        const Ring& lower = rings[static_cast<std::size_t>(band.lower)];
+        const Ring& upper = rings[static_cast<std::size_t>(band.upper)];
+        const std::int64_t pieces = band_cut(lower, upper).pieces;
+        // Each extra ring (pieces - 1 of them, of the smaller vertex count) adds a band.
+        if (pieces >= 2)
+            extra += 2 * static_cast<std::uint64_t>(pieces - 1) *
+                     static_cast<std::uint64_t>(std::min(lower.count, upper.count));
+    }
+    return extra;
+}
+
 // Long bands (thin tubes between far-apart rings, typically a knot's ring and the end of the
 // segment) get extra rings, equally spaced (graded along a taper), so that no piece is longer than
 // max_band_aspect of its shorter ring edge. Each extra ring lies on the band's own ruling lines,
@@ -83,35 +134,19 @@ void split_long_bands(std::vector<Ring>& rings, std::vector<Band>& bands) {
     for (std::size_t b = 0, band_count = bands.size(); b < band_count; ++b) {
         const Ring lower = rings[static_cast<std::size_t>(bands[b].lower)];
         const Ring upper = rings[static_cast<std::size_t>(bands[b].upper)];
-        auto edge = [](const Ring& ring) {
-            return 2.0 * ring.radius * ring.scale * std::sin(0.5 * two_pi / ring.count);
-        };
-        const double length = glm::distance(lower.center, upper.center);
-        const double e_lower = edge(lower), e_upper = edge(upper);
-        if (!(length > max_band_aspect * std::min(e_lower, e_upper))) continue;
-        // Cuts from the lower end, each piece `aspect` times the shorter ring edge at its two
-        // ends. Edges are interpolated linearly (an extra ring's own edge is at least that: it
-        // takes the smaller vertex count), so a taper is cut geometrically towards its thin end
-        // and needs few rings. The piece count is the least that max_band_aspect allows; the
-        // aspect is then lowered (bisection) until the pieces end exactly at the far ring, so
-        // no short remainder is left (a short band between similar rings is a sliver too).
-        const double slope = e_upper - e_lower; // edge change over the whole band
-        // The next cut (as a share of the band) after the one at t, for pieces of `aspect`.
-        auto step = [&](double aspect, double t) {
-            return t + aspect * (e_lower + t * slope) / (length - aspect * std::min(slope, 0.0));
-        };
+        const BandCut cut = band_cut(lower, upper);
+        const std::int64_t pieces = cut.pieces;
+        if (pieces < 2) continue;
+        // The aspect is lowered (bisection) until the pieces end exactly at the far ring, so no
+        // short remainder is left (a short band between similar rings is a sliver too).
         auto reach = [&](double aspect, std::int64_t steps, std::vector<double>* out) {
             double t = 0.0;
             for (std::int64_t k = 0; k < steps; ++k) {
-                t = step(aspect, t);
+                t = cut.step(aspect, t);
                 if (out && k + 1 < steps) out->push_back(t);
             }
             return t;
         };
-        std::int64_t pieces = 0;
-        for (double t = 0.0; t < 1.0 && pieces < max_band_pieces; ++pieces)
-            t = step(max_band_aspect, t);
-        if (pieces < 2) continue;
         double low = 0.0, high = max_band_aspect;
         for (int it = 0; it < 60; ++it) {
             const double mid = 0.5 * (low + high);

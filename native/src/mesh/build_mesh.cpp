@@ -69,15 +69,16 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     RefinedKnots refined_knots = refine_knots(skeleton, tree, tree_rings, options, stats);
     apply_crossing_rule(tree_rings.rings, tree_rings.bands, scale.radius_floor, stats);
     CompositePlans plans = plan_composite_contours(tree_rings, refined_knots, options);
-    // 5a. Long bands get extra rings (the contract's 1 degree floor holds for both methods).
-    split_long_bands(tree_rings.rings, tree_rings.bands);
     if (count_only != nullptr) {
-        // The triangle total needs no vertex positions (the vertex limit is checked when the
-        // mesh is made).
-        *count_only = check_mesh_size(tree_rings, refined_knots, plans, {}, options);
+        // The triangle total needs neither the long bands' extra rings (only how many) nor the
+        // vertex positions (the limits are checked again when the mesh is made).
+        *count_only = check_mesh_size(tree_rings, refined_knots, plans, {}, options) +
+                      long_band_triangles(tree_rings.rings, tree_rings.bands);
         if (stats_out != nullptr) *stats_out = stats;
         return {};
     }
+    // 5a. Long bands get extra rings (the contract's 1 degree floor holds for both methods).
+    split_long_bands(tree_rings.rings, tree_rings.bands);
     std::vector<dvec3> vertices = place_vertices(tree_rings.rings, refined_knots.patches, options);
 
     // 6. Size check, then triangles.

@@ -314,6 +314,8 @@ void add_patch_triangles(const TreeRings& tree_rings, const std::vector<BuiltPat
 void apply_crossing_rule(std::vector<Ring>& rings, const std::vector<Band>& bands,
                          double radius_floor, MeshStats& stats);
 void split_long_bands(std::vector<Ring>& rings, std::vector<Band>& bands);
+// The triangles split_long_bands would add (its extra rings' bands), without adding them.
+std::uint64_t long_band_triangles(const std::vector<Ring>& rings, const std::vector<Band>& bands);
 void stitch_bands(const std::vector<Ring>& rings, const std::vector<Band>& bands,
                   TriangleSink& sink);
 

@@ -4,6 +4,7 @@
 // wind data also hold, and its leaves covering LOD0's leaf area.
 #include "lsystem/lsystem_test_util.hpp"
 #include "mesh/mesh_check.hpp"
+#include "mesh/mesher.hpp"
 #include "ramus/lod.hpp"
 
 #include <gtest/gtest.h>
@@ -159,6 +160,39 @@ TEST(Lod, ClosedSphereCheckRejectsHolesAndRepeatedTriangles) {
     std::vector<std::int32_t> repeated = tree.mesh.triangles;
     repeated.insert(repeated.end(), repeated.begin(), repeated.begin() + 3);
     EXPECT_FALSE(is_closed_sphere_mesh(repeated, tree.mesh.vertex_count()));
+}
+
+// What build_lods leans on to choose its settings cheaply: the mesher's count without triangles
+// is the mesh's own triangle count (long bands split, knots refined or direct, coarse rings), and
+// a mesh made with the knot cache, cold or warm, is the mesh made without it, byte for byte.
+TEST(Lod, CountsAndCachedKnotsGiveTheMesherOwnMesh) {
+    for (const char* file : {"abop_2_6a_leaves.l", "stochastic_tree.l"}) {
+        const GrowOptions options = species_options(7);
+        const Tree tree = grow(Grammar::parse(read_grammar(file), "test.l"), options);
+        mesh_detail::KnotCache cache;
+        for (const bool refine : {true, false})
+            for (const int resolution : {8, 5, 3}) {
+                SCOPED_TRACE(std::string(file) + (refine ? " refined" : " direct") +
+                             " resolution " + std::to_string(resolution));
+                MeshOptions mesh_options;
+                mesh_options.refine = refine;
+                mesh_options.resolution = resolution;
+                mesh_options.measure_fidelity = false;
+                const Mesh plain = mesh_direct(tree.skeleton, mesh_options);
+                EXPECT_EQ(mesh_detail::count_mesh_triangles(tree.skeleton, mesh_options),
+                          plain.triangle_count());
+                mesh_options.knot_cache = &cache;
+                for (int run = 0; run < 2; ++run) { // cold, then every knot from the cache
+                    const Mesh cached = mesh_direct(tree.skeleton, mesh_options);
+                    EXPECT_EQ(cached.positions, plain.positions);
+                    EXPECT_EQ(cached.triangles, plain.triangles);
+                    EXPECT_EQ(cached.corner_uvs, plain.corner_uvs);
+                    EXPECT_EQ(cached.node, plain.node);
+                }
+                EXPECT_EQ(mesh_detail::count_mesh_triangles(tree.skeleton, mesh_options),
+                          plain.triangle_count());
+            }
+    }
 }
 
 TEST(Lod, BudgetTextAndPaths) {

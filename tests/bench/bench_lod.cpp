@@ -4,7 +4,7 @@
 // 100, 50, 25, 10 %), with its cost as a share of the grow() it follows: "lods_per_grow" in wall
 // time, "lods_per_grow_cpu" in the process's CPU time (every thread, the knot-patch workers
 // included; the bound is 2 for both). The two are registered alternately, so that a drift of the machine shows
-// in both. Instruction counts: scripts/bench_lod (callgrind).
+// in both. Instruction counts: scripts/bench_lod_instructions (callgrind).
 #include "ramus/lod.hpp"
 #include "ramus/lsystem.hpp"
 #include "ramus/pipeline.hpp"

@@ -50,12 +50,15 @@ void fill_triangle_colours(Mesh& mesh, const Skeleton& skeleton, const TreeRings
     }
 }
 
-Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out) {
+// With `count_only` set, stops at step 6's size check and stores the triangle total there (no
+// vertex, triangle, attribute or UV is made): what build_lods needs to choose a setting.
+Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats* stats_out,
+                std::uint64_t* count_only = nullptr) {
     MeshStats stats;
     const InputScale scale = validate_and_scale(skeleton, options);
     check_segment_triangles(skeleton, scale, options);
     CleanedTree tree = merge_short_segments(skeleton, scale, stats);
-    if (options.refine) clean_up_for_refinement(tree, skeleton, scale.merge_length, stats);
+    if (options.refine) clean_up_for_refinement(tree, skeleton, scale.merge_length, options.knot_cache, stats);
     index_children(tree);
     order_parents_first(tree, options);
     find_pieces(tree);
@@ -66,6 +69,14 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     RefinedKnots refined_knots = refine_knots(skeleton, tree, tree_rings, options, stats);
     apply_crossing_rule(tree_rings.rings, tree_rings.bands, scale.radius_floor, stats);
     CompositePlans plans = plan_composite_contours(tree_rings, refined_knots, options);
+    if (count_only != nullptr) {
+        // The triangle total needs neither the long bands' extra rings (only how many) nor the
+        // vertex positions (the limits are checked again when the mesh is made).
+        *count_only = check_mesh_size(tree_rings, refined_knots, plans, {}, options) +
+                      long_band_triangles(tree_rings.rings, tree_rings.bands);
+        if (stats_out != nullptr) *stats_out = stats;
+        return {};
+    }
     // 5a. Long bands get extra rings (the contract's 1 degree floor holds for both methods).
     split_long_bands(tree_rings.rings, tree_rings.bands);
     std::vector<dvec3> vertices = place_vertices(tree_rings.rings, refined_knots.patches, options);
@@ -107,6 +118,12 @@ bool all_finite(const std::vector<float>& values) {
 }
 
 } // namespace
+
+std::uint64_t count_mesh_triangles(const Skeleton& skeleton, const MeshOptions& options) {
+    std::uint64_t count = 0;
+    build_mesh(skeleton, options, nullptr, &count);
+    return count;
+}
 
 } // namespace mesh_detail
 

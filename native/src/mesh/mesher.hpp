@@ -29,6 +29,10 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace ramus::mesh_detail {
@@ -228,16 +232,54 @@ struct RefinedKnots {
     std::vector<char> refined;
 };
 
+// What the mesher computes per knot, by the knot's exact input (MeshOptions::knot_cache): the
+// patches (refine_knots) and the clearance offsets of the refinement's clean-up. A key is the
+// bytes of the whole input, so a hit is what the computation would give again; a knot no patch
+// construction fits is kept as std::nullopt.
+class KnotCache {
+public:
+    // The bytes of `branches`, `points` and `number` (the sweep interval, or the clearance's
+    // update budget).
+    static std::string key_of(std::span<const knot::KnotBranch> branches,
+                              std::span<const dvec3> points, double number);
+    const std::optional<knot::KnotPatch>* find_patch(const std::string& key) const {
+        return find(patches_, key);
+    }
+    void add_patch(std::string key, std::optional<knot::KnotPatch> patch) {
+        patches_.emplace(std::move(key), std::move(patch));
+    }
+    const std::vector<double>* find_clearance(const std::string& key) const {
+        return find(clearances_, key);
+    }
+    void add_clearance(std::string key, std::vector<double> offsets) {
+        clearances_.emplace(std::move(key), std::move(offsets));
+    }
+
+private:
+    template <class Map> static const typename Map::mapped_type* find(const Map& map,
+                                                                      const std::string& key) {
+        const auto it = map.find(key);
+        return it == map.end() ? nullptr : &it->second;
+    }
+    std::unordered_map<std::string, std::optional<knot::KnotPatch>> patches_;
+    std::unordered_map<std::string, std::vector<double>> clearances_;
+};
+
 // The stages, by file in the order build_mesh first runs them (each definition's comment says
 // what it does and why).
 struct CompositePlans; // direct_stitch.hpp
+
+// build_mesh.cpp: the triangles mesh_direct would make, counted at step 6 before any is made
+// (the refined patches are built, the rest is counted; mesh_direct's fallback to the direct
+// method where a refined vertex is not finite is not taken here).
+std::uint64_t count_mesh_triangles(const Skeleton& skeleton, const MeshOptions& options);
 
 // tree_cleanup.cpp
 InputScale validate_and_scale(const Skeleton& skeleton, const MeshOptions& options);
 CleanedTree merge_short_segments(const Skeleton& skeleton, const InputScale& scale,
                                  MeshStats& stats);
 void clean_up_for_refinement(CleanedTree& tree, const Skeleton& skeleton, double merge_length,
-                             MeshStats& stats);
+                             KnotCache* cache, MeshStats& stats);
 void index_children(CleanedTree& tree);
 void order_parents_first(CleanedTree& tree, const MeshOptions& options);
 void find_pieces(CleanedTree& tree);
@@ -272,6 +314,8 @@ void add_patch_triangles(const TreeRings& tree_rings, const std::vector<BuiltPat
 void apply_crossing_rule(std::vector<Ring>& rings, const std::vector<Band>& bands,
                          double radius_floor, MeshStats& stats);
 void split_long_bands(std::vector<Ring>& rings, std::vector<Band>& bands);
+// The triangles split_long_bands would add (its extra rings' bands), without adding them.
+std::uint64_t long_band_triangles(const std::vector<Ring>& rings, const std::vector<Band>& bands);
 void stitch_bands(const std::vector<Ring>& rings, const std::vector<Band>& bands,
                   TriangleSink& sink);
 

@@ -565,6 +565,7 @@ struct GrowResult {
     std::vector<std::int32_t> triangles, branch_order;
     std::vector<std::int32_t> triangle_colours; // per triangle: its segment's colour index
     std::vector<float> corner_uvs;              // u v per triangle corner (bark UVs)
+    std::vector<float> seam_uvs, seam_blend;    // the seam map per corner, its weight per vertex
     // grow(edges=True) only, unsigned like Blender 3.4's MeshEdge.vertices, MeshLoop.edge_index
     // and MeshPolygon.loop_start: foreach_set copies a buffer in one pass only when its format
     // matches the property's signedness (about 5x faster than item by item).
@@ -649,6 +650,8 @@ void fill_meshes(GrowResult& result, ramus::Mesh&& mesh, ramus::LeafMesh&& leave
     result.distance = to_vector<float>(std::move(mesh.distance));
     result.triangle_colours = to_vector<std::int32_t>(std::move(mesh.colour));
     result.corner_uvs = to_vector<float>(std::move(mesh.corner_uvs));
+    result.seam_uvs = to_vector<float>(std::move(mesh.seam_uvs));
+    result.seam_blend = to_vector<float>(std::move(mesh.seam_blend));
     if (result.with_edges) {
         compute_edges(result.positions.size() / 3, result.triangles, result.edges,
                       result.corner_edges);
@@ -791,6 +794,8 @@ PyObject* result_dict(ModuleState* st, const GrowResult& r) {
     const bool ok = put(d, "positions", make_array(st, "f", r.positions)) &&
                     put(d, "triangles", make_array(st, "i", r.triangles)) &&
                     put(d, "corner_uvs", make_array(st, "f", r.corner_uvs)) &&
+                    put(d, "seam_uvs", make_array(st, "f", r.seam_uvs)) &&
+                    put(d, "seam_blend", make_array(st, "f", r.seam_blend)) &&
                     put(d, "radius", make_array(st, "f", r.radius)) &&
                     put(d, "branch_order", make_array(st, "i", r.branch_order)) &&
                     put(d, "distance", make_array(st, "f", r.distance)) &&
@@ -943,8 +948,7 @@ PyObject* grow(PyObject* module, PyObject* args, PyObject* kwargs) {
             &raw.max_branch_depth, &raw.max_nodes, &max_triangles, &raw.max_polygons,
             &raw.max_instances, &raw.cancel, &raw.progress, &filename, &edges, &threads,
             &realize_instances, &diagnostics, &uvs, &bark_tile_width, &wind,
-            &raw.max_block_instructions, &raw.max_printed_lines, &lod, &lod_budget,
-            &view))
+            &raw.max_block_instructions, &raw.max_printed_lines, &lod, &lod_budget, &view))
         return nullptr;
 
     CommonArgs common;
@@ -1243,7 +1247,10 @@ PyMethodDef module_methods[] = {
      "triangle corner in triangle-corner order: 6 per triangle; empty with uvs=False; u round a\n"
      "branch in whole wraps, v along it, in tiles of bark_tile_width world units, default a\n"
      "quarter of the thickest branch's circumference; seams are edges whose two sides differ by\n"
-     "whole numbers in u), instances (dict of arrays, below), stats\n"
+     "whole numbers in u), seam_uvs (array 'f', laid out as corner_uvs: the seam blend's second\n"
+     "map, the parent's bark carried over the base of each child that starts its own map) and\n"
+     "seam_blend (array 'f' per vertex: that map's weight, 1 on the knot falling to 0 along the\n"
+     "child's base), both empty with uvs=False, instances (dict of arrays, below), stats\n"
      "(dict), warnings (list of str), steps, seed, modules. None keeps the grammar's or the core's "
      "default.\n"
      "instances (~x, @O, @c, @o): count, surface (array 'i': index into surface_names, a tuple\n"

@@ -100,6 +100,7 @@ Tree grow(const Grammar& grammar, const GrowOptions& options) {
     tree.stats.uv_knots_island = mesh_stats.uv_knots_island;
     tree.stats.uv_knots_mosaic = mesh_stats.uv_knots_mosaic;
     tree.stats.uv_flipped = mesh_stats.uv_flipped;
+    tree.stats.uv_seam_blends = mesh_stats.uv_seam_blends;
     tree.stats.uv_tube_stretch_median = mesh_stats.uv_tube_stretch_median;
     tree.stats.uv_tube_stretch_p99 = mesh_stats.uv_tube_stretch_p99;
     tree.stats.uv_knot_stretch_median = mesh_stats.uv_knot_stretch_median;
@@ -143,14 +144,15 @@ std::string stats_to_json(const TreeStats& s) {
         "\"inserted_contours\": %llu, \"vertices\": %llu, \"triangles\": %llu, "
         "\"polygons\": %llu, \"instances\": %llu, \"leaf_triangles\": %llu, %s, "
         "\"uv\": {\"knots_continuous\": %llu, \"knots_island\": %llu, \"knots_mosaic\": %llu, "
-        "%s}, "
+        "\"seam_blends\": %llu, %s}, "
         "\"ms\": {\"derive\": %.3f, \"interpret\": %.3f, "
         "\"refine\": %.3f, \"mesh\": %.3f, \"wind\": %.3f}}",
         u(s.modules), u(s.nodes), u(s.knots), u(s.knots_sweep), u(s.knots_hull), u(s.knots_direct),
         u(s.knots_narrowed), u(s.merged), u(s.refine_fallbacks), u(s.inserted_contours),
         u(s.vertices), u(s.triangles), u(s.polygons), u(s.instances), u(s.leaf_triangles),
         diagnostics, u(s.uv_knots_continuous), u(s.uv_knots_island), u(s.uv_knots_mosaic),
-        uv_figures, s.ms.derive, s.ms.interpret, s.ms.refine, s.ms.mesh, s.ms.wind);
+        u(s.uv_seam_blends), uv_figures, s.ms.derive, s.ms.interpret, s.ms.refine, s.ms.mesh,
+        s.ms.wind);
     return json;
 }
 

@@ -33,6 +33,14 @@ struct Mesh {
     // along it, in texture tiles; a seam is an edge whose two sides differ by a whole number in u
     // (docs/algorithm.md, "Bark UVs"). Per corner, so no vertex is duplicated for them.
     std::vector<float> corner_uvs;
+    // The seam blend (docs/algorithm.md, "Seam blend"), empty when corner_uvs is: a second UV map
+    // per corner, laid out as corner_uvs, equal to it except on the base of each child that starts
+    // its own map in a knot where its parent's map goes on, where it carries the parent's bark
+    // over the child's base; and per vertex the weight of that second map, 1 on such a knot and
+    // falling to 0 along the child's base (0 everywhere else). A material shows
+    // mix(bark(corner_uvs), bark(seam_uvs), seam_blend).
+    std::vector<float> seam_uvs;
+    std::vector<float> seam_blend;
 
     std::size_t vertex_count() const noexcept { return positions.size() / 3; }
     std::size_t triangle_count() const noexcept { return triangles.size() / 3; }
@@ -108,6 +116,8 @@ struct MeshStats {
     std::uint64_t uv_knots_island = 0;     // knots mapped as an island (every child its own map)
     std::uint64_t uv_knots_mosaic = 0; // islands too crowded for float: triangles laid out apart
     std::uint64_t uv_flipped = 0;      // triangles whose UV image is reversed or degenerate
+    // Children whose base carries the parent's bark in the seam map (Mesh::seam_uvs).
+    std::uint64_t uv_seam_blends = 0;
     // Stretch of a triangle: max(s1, 1 / s2) for the singular values s1 >= s2 of its map's
     // Jacobian divided by the target density (tiles per unit length); median and 99th
     // percentile over the tube bands and over the knot patches.

@@ -66,6 +66,7 @@ struct TreeStats {
     // corner share only with the diagnostics).
     std::uint64_t uv_knots_continuous = 0, uv_knots_island = 0, uv_knots_mosaic = 0;
     std::uint64_t uv_flipped = 0;
+    std::uint64_t uv_seam_blends = 0; // MeshStats::uv_seam_blends
     double uv_tube_stretch_median = 0.0, uv_tube_stretch_p99 = 0.0;
     double uv_knot_stretch_median = 0.0, uv_knot_stretch_p99 = 0.0;
     double uv_seam_corner_share = 0.0;

@@ -38,6 +38,7 @@ struct RingMap {
     double v = 0.0;
     double density = 1.0; // target tiles per unit length (wraps / circumference)
     bool set = false;
+    bool own = false; // the ring starts its branch's own map at a knot (start_own_map)
 };
 
 // The one formula for a ring corner's u (the bands, caps and knots must agree bit for bit).
@@ -850,6 +851,7 @@ bool KnotMapper::try_continuous(std::size_t count) {
         m.v = ring_v[r];
         m.density = m.wraps / perimeter_[static_cast<std::size_t>(chain_ring[r])];
         m.set = true;
+        m.own = false;
     }
     for (std::size_t c = count; c < children_.size(); ++c)
         start_own_map(children_[c]);
@@ -865,6 +867,7 @@ void KnotMapper::start_own_map(std::int32_t child) {
     m.first_u = 0;
     m.v = natural_v(child, m.wraps);
     m.density = m.wraps / perimeter_[static_cast<std::size_t>(child)];
+    m.own = true;
     const Ring& p = ring(parent_ring_);
     const Ring& c = ring(child);
     double farthest = -1.0;
@@ -1218,6 +1221,159 @@ void measure_uvs(const Mesh& mesh, const std::vector<dvec3>& vertices,
         count > 0 ? static_cast<double>(at_split) / static_cast<double>(3 * count) : 0.0;
 }
 
+// A child that starts its own map in a knot where the parent's map goes on (docs/algorithm.md,
+// "Seam blend"): its first ring, and the knot's triangles [first, end) and rings.
+struct BlendedChild {
+    std::int32_t ring = -1;
+    std::size_t knot = 0;
+};
+
+// The base of a blended child runs over this many of its radii (fewer where its chain of bands
+// is shorter): the SpeedTree-style blend zone.
+constexpr double blend_radii = 2.0;
+
+// The seam map (Mesh::seam_uvs, seam_blend): a copy of the bark UVs but on the base of each
+// blended child. There the knot's own map already is the parent's bark round the child's ring
+// (the loop P, the border of the child's hole); the child's tube goes on inside that loop,
+// ring i at arc length s shrunk towards the loop's centroid by exp(-s / r) (the exponential map
+// of a cylinder of radius r onto an annulus, conformal), and its weight falls from 1 to 0 by a
+// smoothstep over the zone. Every triangle of the zone is checked in float; a child whose
+// loop is not star-shaped enough, or whose ring is cut by a seam path, is left unblended.
+std::uint64_t add_seam_blend(Mesh& mesh, const std::vector<Ring>& rings,
+                             const std::vector<Band>& bands, const std::vector<Knot>& knots,
+                             const std::vector<std::int32_t>& knot_children,
+                             const std::vector<double>& perimeter,
+                             const std::vector<std::pair<std::size_t, std::size_t>>& knot_triangles,
+                             const std::vector<std::size_t>& band_first,
+                             const std::vector<BlendedChild>& blended) {
+    mesh.seam_uvs = mesh.corner_uvs;
+    mesh.seam_blend.assign(mesh.vertex_count(), 0.0f);
+    std::uint64_t count = 0;
+    std::vector<glm::dvec2> loop;
+    std::vector<char> found;
+    std::vector<std::int32_t> chain;
+    std::vector<double> arc;
+    auto on_ring = [&](std::int32_t g, std::int32_t r) {
+        const Ring& ring = rings[static_cast<std::size_t>(r)];
+        return g >= ring.first_vertex && g < ring.first_vertex + ring.count;
+    };
+    for (const BlendedChild& child : blended) {
+        const Ring& base = rings[static_cast<std::size_t>(child.ring)];
+        const auto [first, end] = knot_triangles[child.knot];
+        // The loop: the knot's UVs at the child's ring, one per vertex.
+        loop.assign(static_cast<std::size_t>(base.count), glm::dvec2(0.0));
+        found.assign(static_cast<std::size_t>(base.count), 0);
+        bool single = true;
+        for (std::size_t c = 3 * first; c < 3 * end && single; ++c) {
+            const std::int32_t g = mesh.triangles[c];
+            if (!on_ring(g, child.ring)) continue;
+            const auto j = static_cast<std::size_t>(g - base.first_vertex);
+            const glm::dvec2 uv(mesh.corner_uvs[2 * c], mesh.corner_uvs[2 * c + 1]);
+            // A seam path through the vertex gives it copies whole tiles apart in u.
+            if (found[j] && (uv.y != loop[j].y || uv.x - loop[j].x != std::round(uv.x - loop[j].x)))
+                single = false;
+            loop[j] = uv;
+            found[j] = 1;
+        }
+        if (!single || std::count(found.begin(), found.end(), 0) > 0) continue;
+        // Unwrapped: each vertex's u within half a tile of its predecessor's (whole tiles
+        // apart are the same bark); a loop that winds round the parent is not a hole's border.
+        for (std::size_t j = 1; j < loop.size(); ++j)
+            loop[j].x += std::round(loop[j - 1].x - loop[j].x);
+        if (std::round(loop.back().x - loop.front().x) != 0.0) continue;
+        // Its area centroid.
+        double area = 0.0;
+        glm::dvec2 centroid(0.0);
+        for (std::size_t j = 0; j < loop.size(); ++j) {
+            const glm::dvec2 a = loop[j], b = loop[(j + 1) % loop.size()];
+            const double cross = a.x * b.y - b.x * a.y;
+            area += cross;
+            centroid += (a + b) * cross;
+        }
+        if (!(std::abs(area) > 0.0)) continue;
+        centroid /= 3.0 * area;
+        // The chain of rings up the child, by arc length.
+        chain.assign(1, child.ring);
+        arc.assign(1, 0.0);
+        for (std::int32_t r = child.ring; rings[static_cast<std::size_t>(r)].out_band >= 0;) {
+            const std::int32_t upper =
+                bands[static_cast<std::size_t>(rings[static_cast<std::size_t>(r)].out_band)].upper;
+            arc.push_back(arc.back() +
+                          glm::distance(rings[static_cast<std::size_t>(r)].center,
+                                        rings[static_cast<std::size_t>(upper)].center));
+            chain.push_back(upper);
+            r = upper;
+            const double radius = perimeter[static_cast<std::size_t>(child.ring)] / two_pi;
+            if (arc.back() >= blend_radii * radius) break;
+        }
+        if (chain.size() < 2)
+            continue; // no band: the child forks or ends at once: the child forks or ends at once
+        const double radius = perimeter[static_cast<std::size_t>(child.ring)] / two_pi;
+        const double zone = std::min(blend_radii * radius, arc.back());
+        if (!(zone > 0.0)) continue;
+        auto seam_uv = [&](std::size_t i, std::int32_t j) {
+            const Ring& ring = rings[static_cast<std::size_t>(chain[i])];
+            const double at = static_cast<double>(j) * base.count / ring.count;
+            const auto below = static_cast<std::size_t>(std::floor(at));
+            const double f = at - static_cast<double>(below);
+            const glm::dvec2 p = i == 0 ? loop[static_cast<std::size_t>(j)]
+                                        : loop[below % loop.size()] * (1.0 - f) +
+                                              loop[(below + 1) % loop.size()] * f;
+            return i == 0 ? p
+                          : centroid + (p - centroid) * std::exp(-std::min(arc[i], zone) / radius);
+        };
+        // The zone's bands: from each ring of the chain but the last.
+        bool unflipped = true;
+        for (std::size_t i = 0; i + 1 < chain.size() && unflipped; ++i) {
+            const auto b =
+                static_cast<std::size_t>(rings[static_cast<std::size_t>(chain[i])].out_band);
+            for (std::size_t t = band_first[b]; t < band_first[b + 1]; ++t) {
+                for (std::size_t k = 0; k < 3; ++k) {
+                    const std::int32_t g = mesh.triangles[3 * t + k];
+                    const bool lower = on_ring(g, chain[i]);
+                    const std::size_t at = lower ? i : i + 1;
+                    const glm::dvec2 uv =
+                        seam_uv(at, g - rings[static_cast<std::size_t>(chain[at])].first_vertex);
+                    mesh.seam_uvs[6 * t + 2 * k] = static_cast<float>(uv.x);
+                    mesh.seam_uvs[6 * t + 2 * k + 1] = static_cast<float>(uv.y);
+                }
+                const float* q = &mesh.seam_uvs[6 * t];
+                if (!(float_uv_area(q[0], q[1], q[2], q[3], q[4], q[5]) > 0.0)) unflipped = false;
+            }
+        }
+        if (!unflipped) {
+            for (std::size_t i = 0; i + 1 < chain.size(); ++i) {
+                const auto b =
+                    static_cast<std::size_t>(rings[static_cast<std::size_t>(chain[i])].out_band);
+                std::copy(mesh.corner_uvs.begin() + static_cast<std::ptrdiff_t>(6 * band_first[b]),
+                          mesh.corner_uvs.begin() +
+                              static_cast<std::ptrdiff_t>(6 * band_first[b + 1]),
+                          mesh.seam_uvs.begin() + static_cast<std::ptrdiff_t>(6 * band_first[b]));
+            }
+            continue;
+        }
+        ++count;
+        for (std::size_t i = 0; i < chain.size(); ++i) {
+            const double x = std::min(1.0, arc[i] / zone);
+            const auto weight = static_cast<float>(1.0 - x * x * (3.0 - 2.0 * x));
+            const Ring& ring = rings[static_cast<std::size_t>(chain[i])];
+            for (std::int32_t j = 0; j < ring.count; ++j)
+                mesh.seam_blend[static_cast<std::size_t>(ring.first_vertex + j)] = weight;
+        }
+        // The knot's vertices off its parent's and children's rings: 1.
+        const Knot& knot = knots[child.knot];
+        for (std::size_t c = 3 * first; c < 3 * end; ++c) {
+            const std::int32_t g = mesh.triangles[c];
+            bool on_a_ring = on_ring(g, knot.parent_ring);
+            for (std::int32_t i = 0; i < knot.child_count && !on_a_ring; ++i)
+                on_a_ring =
+                    on_ring(g, knot_children[static_cast<std::size_t>(knot.first_child + i)]);
+            if (!on_a_ring) mesh.seam_blend[static_cast<std::size_t>(g)] = 1.0f;
+        }
+    }
+    return count;
+}
+
 } // namespace
 
 // 9. Bark UVs: the branches' maps from the roots up, knot by knot, then the bands' and caps'
@@ -1261,6 +1417,7 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
     // The branches, parents first: each chain of bands from its first ring.
     KnotMapper mapper(vertices, rings, maps, perimeter, tile_width);
     std::vector<std::int32_t> work;
+    std::vector<BlendedChild> blended;
     for (std::size_t r = 0; r < rings.size(); ++r) {
         if (!rings[r].is_root) continue;
         RingMap& m = maps[r];
@@ -1293,9 +1450,12 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
         const auto [first, end] = knot_triangles[static_cast<std::size_t>(k)];
         if (end == first) continue;
         if (mapper.map(mesh.triangles, first, end, static_cast<std::int32_t>(r), children,
-                       mesh.corner_uvs, corner_density))
+                       mesh.corner_uvs, corner_density)) {
             ++stats.uv_knots_continuous;
-        else
+            for (const std::int32_t c : children)
+                if (maps[static_cast<std::size_t>(c)].own)
+                    blended.push_back({c, static_cast<std::size_t>(k)});
+        } else
             ++stats.uv_knots_island;
         stats.uv_knots_mosaic += mapper.mosaic() ? 1 : 0;
         for (const std::int32_t c : children)
@@ -1316,7 +1476,10 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
     // Bands: the stitch's own walk. The seam crosses each band at the first rung from the lower
     // ring's seam vertex; the triangles before that rung take u + N.
     std::size_t t = 0;
+    std::vector<std::size_t> band_first;
+    band_first.reserve(bands.size() + 1);
     for (const Band& band : bands) {
+        band_first.push_back(t);
         const Ring& lower = rings[static_cast<std::size_t>(band.lower)];
         const Ring& upper = rings[static_cast<std::size_t>(band.upper)];
         const RingMap& ml = maps[static_cast<std::size_t>(band.lower)];
@@ -1345,6 +1508,7 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
             ++t;
         });
     }
+    band_first.push_back(t);
     // Caps (add_caps' order): a fan to a pole half way round, above a tip, below a root.
     t = ranges.patches_end;
     std::size_t apex = ranges.ring_vertices;
@@ -1369,6 +1533,8 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
         }
         ++apex;
     }
+    stats.uv_seam_blends = add_seam_blend(mesh, rings, bands, knots, tree_rings.knot_children,
+                                          perimeter, knot_triangles, band_first, blended);
     if (options.measure_uvs)
         measure_uvs(mesh, vertices, corner_density, ranges.bands_end, ranges.patches_end, stats);
 }

@@ -31,6 +31,7 @@ struct UvVerdict {
     std::size_t borders = 0;      // other discontinuous edges
     std::size_t open_borders = 0; // vertices where the borders do not close into loops
     std::size_t unpaired = 0;     // edges without exactly one opposite half-edge
+    std::vector<std::pair<std::int32_t, std::int32_t>> border_edges;
     std::string first_problem;
 };
 
@@ -41,18 +42,27 @@ bool whole(double x) {
     return std::abs(x - std::round(x)) <= 1e-5 * std::max(1.0, std::abs(x));
 }
 
-UvVerdict judge_uvs(const Mesh& mesh) {
+// The map `uvs` (per corner, as Mesh::corner_uvs) judged; with `weight` (per vertex), only the
+// triangles and edges that touch a vertex of positive weight.
+UvVerdict judge_uvs(const Mesh& mesh, const std::vector<float>& uvs,
+                    const std::vector<float>* weight = nullptr) {
     UvVerdict verdict;
     const std::size_t count = mesh.triangle_count();
-    if (mesh.corner_uvs.size() != 6 * count) {
-        verdict.first_problem = "corner_uvs has the wrong size";
+    if (uvs.size() != 6 * count || (weight != nullptr && weight->size() != mesh.vertex_count())) {
+        verdict.first_problem = "the UVs or weights have the wrong size";
         verdict.flipped = count;
         return verdict;
     }
     auto uv = [&](std::size_t corner, int k) {
-        return static_cast<double>(mesh.corner_uvs[2 * corner + static_cast<std::size_t>(k)]);
+        return static_cast<double>(uvs[2 * corner + static_cast<std::size_t>(k)]);
+    };
+    auto weighed = [&](std::int32_t vertex) {
+        return weight == nullptr || (*weight)[static_cast<std::size_t>(vertex)] > 0.0f;
     };
     for (std::size_t t = 0; t < count; ++t) {
+        if (!weighed(mesh.triangles[3 * t]) && !weighed(mesh.triangles[3 * t + 1]) &&
+            !weighed(mesh.triangles[3 * t + 2]))
+            continue;
         const double area = (uv(3 * t + 1, 0) - uv(3 * t, 0)) * (uv(3 * t + 2, 1) - uv(3 * t, 1)) -
                             (uv(3 * t + 2, 0) - uv(3 * t, 0)) * (uv(3 * t + 1, 1) - uv(3 * t, 1));
         if (!(area > 0.0) && verdict.flipped++ == 0) {
@@ -74,7 +84,7 @@ UvVerdict judge_uvs(const Mesh& mesh) {
         }
     std::map<std::int32_t, int> border_degree;
     for (const auto& [key, sides] : half) {
-        if (key.first > key.second) continue;
+        if (key.first > key.second || (!weighed(key.first) && !weighed(key.second))) continue;
         const auto other = half.find({key.second, key.first});
         if (sides.size() != 1 || other == half.end() || other->second.size() != 1) {
             ++verdict.unpaired;
@@ -93,6 +103,7 @@ UvVerdict judge_uvs(const Mesh& mesh) {
             ++verdict.seams;
         } else {
             ++verdict.borders;
+            verdict.border_edges.push_back(key);
             ++border_degree[key.first];
             ++border_degree[key.second];
             if (verdict.first_problem.size() < 200) {
@@ -118,6 +129,10 @@ std::string describe(const UvVerdict& v) {
     return out.str();
 }
 
+UvVerdict judge_uvs(const Mesh& mesh) {
+    return judge_uvs(mesh, mesh.corner_uvs);
+}
+
 // Singular values of the linear map taking triangle p (3-D) to its UV image q (6 floats).
 std::pair<double, double> singular_values(const glm::dvec3 (&p)[3], const float* q) {
     const glm::dvec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
@@ -132,9 +147,13 @@ std::pair<double, double> singular_values(const glm::dvec3 (&p)[3], const float*
     return {std::sqrt(0.5 * (frob + root)), std::sqrt(std::max(0.0, 0.5 * (frob - root)))};
 }
 
-glm::dvec3 vertex_of(const Mesh& mesh, std::size_t corner) {
-    const auto v = static_cast<std::size_t>(mesh.triangles[corner]);
+glm::dvec3 vertex_position(const Mesh& mesh, std::int32_t vertex) {
+    const auto v = static_cast<std::size_t>(vertex);
     return {mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]};
+}
+
+glm::dvec3 vertex_of(const Mesh& mesh, std::size_t corner) {
+    return vertex_position(mesh, mesh.triangles[corner]);
 }
 
 TEST(MeshUvs, VerticesAndTrianglesDoNotDependOnTheUvs) {
@@ -304,6 +323,115 @@ TEST(MeshUvs, StressGridHasNoFlipsAndOnlySeamsOrClosedBorders) {
     EXPECT_LE(mosaics, trees / 100);
 }
 
+// The seam blend (Mesh::seam_uvs, seam_blend) judged from the mesh: the border loops of the bark
+// map whose vertices all weigh 1 (the rings of children starting their own map, blended), the
+// vertices of weight strictly between 0 and 1 farther from every such loop than its blend zone
+// reaches (two of the loop's radii along the child, one across), triangles of weight 0 whose
+// second map is not the bark map, and weights outside [0, 1].
+struct BlendVerdict {
+    std::size_t loops_at_one = 0, beyond_zone = 0, unweighted_differ = 0, out_of_range = 0;
+};
+
+BlendVerdict judge_blend(const Mesh& mesh, const UvVerdict& bark) {
+    BlendVerdict verdict;
+    const std::vector<float>& w = mesh.seam_blend;
+    std::map<std::int32_t, std::int32_t> parent;
+    auto find = [&](std::int32_t x) {
+        while (parent[x] != x)
+            x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    for (const auto& [a, b] : bark.border_edges) {
+        parent.emplace(a, a);
+        parent.emplace(b, b);
+        parent[find(a)] = find(b);
+    }
+    std::map<std::int32_t, std::vector<std::int32_t>> loops;
+    for (const auto& [x, unused] : parent)
+        loops[find(x)].push_back(x);
+    struct Zone {
+        glm::dvec3 centre;
+        double reach;
+    };
+    std::vector<Zone> zones;
+    for (const auto& [root, members] : loops) {
+        if (!std::all_of(members.begin(), members.end(),
+                         [&](std::int32_t x) { return w[static_cast<std::size_t>(x)] == 1.0f; }))
+            continue;
+        ++verdict.loops_at_one;
+        glm::dvec3 centre(0.0);
+        for (const std::int32_t x : members)
+            centre += vertex_position(mesh, x);
+        centre /= static_cast<double>(members.size());
+        double radius = 0.0;
+        for (const std::int32_t x : members)
+            radius = std::max(radius, glm::distance(centre, vertex_position(mesh, x)));
+        zones.push_back({centre, 1.01 * std::sqrt(5.0) * radius});
+    }
+    for (std::size_t x = 0; x < mesh.vertex_count(); ++x) {
+        if (!(w[x] >= 0.0f && w[x] <= 1.0f)) ++verdict.out_of_range;
+        if (!(w[x] > 0.0f && w[x] < 1.0f)) continue;
+        const glm::dvec3 p = vertex_position(mesh, static_cast<std::int32_t>(x));
+        if (std::none_of(zones.begin(), zones.end(),
+                         [&](const Zone& z) { return glm::distance(p, z.centre) <= z.reach; }))
+            ++verdict.beyond_zone;
+    }
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        bool weighed = false;
+        for (std::size_t k = 0; k < 3; ++k)
+            weighed = weighed || w[static_cast<std::size_t>(mesh.triangles[3 * t + k])] > 0.0f;
+        if (!weighed && !std::equal(mesh.seam_uvs.begin() + static_cast<std::ptrdiff_t>(6 * t),
+                                    mesh.seam_uvs.begin() + static_cast<std::ptrdiff_t>(6 * t + 6),
+                                    mesh.corner_uvs.begin() + static_cast<std::ptrdiff_t>(6 * t)))
+            ++verdict.unweighted_differ;
+    }
+    return verdict;
+}
+
+// What SeamBlendIsContinuousUnflippedAndFadesWithinTheZone asserts of one mesh, whose bark map
+// was judged `bark` and which the core says has `blends` blended children.
+void expect_seam_blend(const Mesh& mesh, const UvVerdict& bark, std::uint64_t blends,
+                       const std::string& name) {
+    ASSERT_EQ(mesh.seam_blend.size(), mesh.vertex_count()) << name;
+    const UvVerdict seam = judge_uvs(mesh, mesh.seam_uvs, &mesh.seam_blend);
+    EXPECT_EQ(seam.flipped, 0u) << name << ": " << describe(seam);
+    EXPECT_EQ(seam.borders, 0u) << name << ": " << describe(seam);
+    EXPECT_EQ(seam.unpaired, 0u) << name << ": " << describe(seam);
+    const BlendVerdict blend = judge_blend(mesh, bark);
+    EXPECT_EQ(blend.loops_at_one, blends) << name;
+    EXPECT_EQ(blend.beyond_zone, 0u) << name;
+    EXPECT_EQ(blend.unweighted_differ, 0u) << name;
+    EXPECT_EQ(blend.out_of_range, 0u) << name;
+}
+
+// The stress grid (both methods) and a thin side branch off a trunk that goes on: where the
+// weight is positive the second map is continuous but for whole-number seams and has no
+// reversed triangle; the weight is 1 round each blended child's ring (as many as the core
+// counts), 0 beyond its zone, and where it is 0 the second map is the bark map.
+TEST(MeshUvs, SeamBlendIsContinuousUnflippedAndFadesWithinTheZone) {
+    std::vector<TreeCase> cases = stress_trees();
+    cases.push_back(
+        {"side branch", fork_tree({{direction(5, 0), 0.2}, {direction(60, 180), 0.04}})});
+    std::size_t blends = 0;
+    int pick = 0;
+    const int resolutions[] = {5, 6, 8, 10, 12, 16};
+    for (const TreeCase& c : cases)
+        for (const bool refine : {true, false}) {
+            MeshOptions options;
+            options.refine = refine;
+            options.resolution = resolutions[pick++ % 6];
+            MeshStats stats;
+            const Mesh mesh = mesh_direct(c.skeleton, options, &stats);
+            const std::string name = c.name + (refine ? " refined" : " direct");
+            expect_seam_blend(mesh, judge_uvs(mesh), stats.uv_seam_blends, name);
+            if (c.name == "side branch") {
+                EXPECT_EQ(stats.uv_seam_blends, 1u) << name;
+            }
+            blends += stats.uv_seam_blends;
+        }
+    std::printf("[ seam blend ] meshes %zu blended children %zu\n", 2 * cases.size(), blends);
+}
+
 std::string read_file(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     std::stringstream text;
@@ -357,14 +485,17 @@ TEST(MeshUvs, SpeciesHaveNoFlipsAndOnlySeamsOrClosedBorders) {
         ++files;
         EXPECT_EQ(v.flipped, 0u) << id << ": " << describe(v);
         EXPECT_EQ(v.open_borders, 0u) << id << ": " << describe(v);
+        expect_seam_blend(tree.mesh, v, tree.stats.uv_seam_blends, id);
         std::printf("[ uv species ] %-16s steps %2u res %d knots continuous %llu island %llu tube "
-                    "stretch %.3f/%.3f knot stretch %.3f/%.3f seam corners %.1f%% borders %zu\n",
+                    "stretch %.3f/%.3f knot stretch %.3f/%.3f seam corners %.1f%% borders %zu "
+                    "blended %llu\n",
                     id.c_str(), *options.derive.steps, options.resolution,
                     static_cast<unsigned long long>(tree.stats.uv_knots_continuous),
                     static_cast<unsigned long long>(tree.stats.uv_knots_island),
                     tree.stats.uv_tube_stretch_median, tree.stats.uv_tube_stretch_p99,
                     tree.stats.uv_knot_stretch_median, tree.stats.uv_knot_stretch_p99,
-                    100.0 * tree.stats.uv_seam_corner_share, v.borders);
+                    100.0 * tree.stats.uv_seam_corner_share, v.borders,
+                    static_cast<unsigned long long>(tree.stats.uv_seam_blends));
     }
     EXPECT_GE(files, 15u);
 }

@@ -28,6 +28,9 @@ namespace {
 // A child whose ring's circumference is at least this share of its parent's continues the
 // parent's map (the wraps are shared among such children); thinner children start their own.
 constexpr double continuing_ratio = 0.5;
+// Children whose circumferences are within this share of each other count as equally thick when
+// the one that continues the parent's map is picked (KnotMapper::map).
+constexpr double tie_share = 0.99;
 
 // Where one ring's branch map stands: vertex j is k = (j - seam) mod count steps past the seam,
 // u = ring_u(map, k, count) (k = count on the far side of the seam), v constant.
@@ -371,6 +374,24 @@ bool KnotMapper::map(const std::vector<std::int32_t>& triangles, std::size_t fir
     std::stable_sort(children_.begin(), children_.end(), [&](std::int32_t a, std::int32_t b) {
         return perimeter_[static_cast<std::size_t>(a)] > perimeter_[static_cast<std::size_t>(b)];
     });
+    // Among children as thick as the thickest (to within tie_share), the one heading most along
+    // the parent goes first: the map then goes on into the branch that continues the parent (a
+    // trunk and an equal side branch, as in Honda's tree: otherwise a tie may send the trunk's
+    // map into the side branch and start the trunk afresh, a visible ring on it).
+    if (!children_.empty()) {
+        const double thickest = perimeter_[static_cast<std::size_t>(children_[0])];
+        const dvec3& heading = ring(parent_ring).axis;
+        std::size_t straightest = 0;
+        for (std::size_t c = 1;
+             c < children_.size() &&
+             perimeter_[static_cast<std::size_t>(children_[c])] >= tie_share * thickest;
+             ++c)
+            if (glm::dot(ring(children_[c]).axis, heading) >
+                glm::dot(ring(children_[straightest]).axis, heading))
+                straightest = c;
+        std::rotate(children_.begin(), children_.begin() + static_cast<std::ptrdiff_t>(straightest),
+                    children_.begin() + static_cast<std::ptrdiff_t>(straightest) + 1);
+    }
     const RingMap& parent = maps_[static_cast<std::size_t>(parent_ring)];
     const double parent_perimeter = perimeter_[static_cast<std::size_t>(parent_ring)];
     std::size_t comparable = 0;

@@ -318,11 +318,14 @@ void branch_obj(const Mesh& mesh, Output& out) {
 void branch_ply(const Mesh& mesh, const WindAttributes* wind, Output& out) {
     const std::vector<WindField> fields = wind_fields_of(wind);
     const std::size_t vertices = mesh.vertex_count(), triangles = mesh.triangle_count();
+    // The seam blend's weight is per vertex, so it fits PLY (its second map, per corner, does not).
+    const bool blend = vertices > 0 && mesh.seam_blend.size() == vertices;
     out.text() += ply_header("ramus direct mesh", vertices,
                              "property float x\nproperty float y\nproperty float z\n"
                              "property float radius\nproperty int branch_order\n"
                              "property float distance\n" +
-                                 wind_ply_header(fields),
+                                 wind_ply_header(fields) +
+                                 (blend ? "property float seam_blend\n" : ""),
                              triangles);
     auto attribute = [](const auto& values, std::size_t v) {
         return v < values.size() ? values[v]
@@ -336,6 +339,7 @@ void branch_ply(const Mesh& mesh, const WindAttributes* wind, Output& out) {
         vertex.le32(static_cast<std::uint32_t>(attribute(mesh.branch_order, v)))
             .le_float(attribute(mesh.distance, v));
         wind_vertex(vertex, wind_data, v);
+        if (blend) vertex.le_float(mesh.seam_blend[v]);
         vertex.end(out);
     }
     ply_faces(out, mesh.triangles, mesh.colour, triangles);

@@ -88,7 +88,11 @@ TEST(MeshIo, PlyIsBinaryLittleEndianWithAttributes) {
               std::string::npos);
     EXPECT_NE(header.find("element face " + std::to_string(mesh.triangle_count()) + "\n"),
               std::string::npos);
-    EXPECT_EQ(ply.size(), header.size() + mesh.vertex_count() * 24 + mesh.triangle_count() * 17);
+    // x y z radius branch_order distance seam_blend: 28 bytes a vertex.
+    EXPECT_NE(header.find("property float distance\nproperty float seam_blend\n"),
+              std::string::npos);
+    ASSERT_EQ(mesh.seam_blend.size(), mesh.vertex_count());
+    EXPECT_EQ(ply.size(), header.size() + mesh.vertex_count() * 28 + mesh.triangle_count() * 17);
     auto le32 = [&](std::size_t at) {
         std::uint32_t v = 0;
         for (int k = 3; k >= 0; --k)
@@ -97,13 +101,14 @@ TEST(MeshIo, PlyIsBinaryLittleEndianWithAttributes) {
     };
     const std::size_t body = header.size();
     for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
-        const std::size_t at = body + 24 * v;
+        const std::size_t at = body + 28 * v;
         EXPECT_EQ(std::bit_cast<float>(le32(at)), mesh.positions[3 * v]);
         EXPECT_EQ(std::bit_cast<float>(le32(at + 8)), mesh.positions[3 * v + 2]);
         EXPECT_EQ(std::bit_cast<float>(le32(at + 12)), mesh.radius[v]);
         EXPECT_EQ(static_cast<std::int32_t>(le32(at + 16)), mesh.branch_order[v]);
+        EXPECT_EQ(std::bit_cast<float>(le32(at + 24)), mesh.seam_blend[v]);
     }
-    const std::size_t faces = body + 24 * mesh.vertex_count();
+    const std::size_t faces = body + 28 * mesh.vertex_count();
     EXPECT_NE(header.find("property list uchar int vertex_indices\nproperty int colour\n"),
               std::string::npos);
     ASSERT_EQ(mesh.colour.size(), mesh.triangle_count());

@@ -290,7 +290,8 @@ TEST(Wind, PlyCarriesTheWindDataUnderItsNames) {
                                                "tree_sway_pivot_cos_z",
                                                "tree_sway_pivot_sin_x",
                                                "tree_sway_pivot_sin_y",
-                                               "tree_sway_pivot_sin_z"};
+                                               "tree_sway_pivot_sin_z",
+                                               "seam_blend"};
     ASSERT_EQ(vertex_properties.size(), expected.size());
     for (std::size_t i = 0; i < expected.size(); ++i) {
         EXPECT_EQ(vertex_properties[i].second, expected[i]);
@@ -304,15 +305,17 @@ TEST(Wind, PlyCarriesTheWindDataUnderItsNames) {
     for (std::size_t v : {std::size_t{0}, w.size() / 2, w.size() - 1}) {
         auto field = [&](std::size_t i) { return ply.data() + body + v * stride + 4 * i; };
         std::int32_t branch;
-        float pivot_y, bend, sway_sin_z;
+        float pivot_y, bend, sway_sin_z, seam_blend;
         std::memcpy(&branch, field(6), 4);
         std::memcpy(&pivot_y, field(10), 4);
         std::memcpy(&bend, field(22), 4);
         std::memcpy(&sway_sin_z, field(34), 4);
+        std::memcpy(&seam_blend, field(35), 4);
         EXPECT_EQ(branch, w.branch[v]);
         EXPECT_EQ(pivot_y, w.pivot[3 * v + 1]);
         EXPECT_EQ(bend, w.bend_weight[v]);
         EXPECT_EQ(sway_sin_z, w.sway_pivot_sin[3 * v + 2]);
+        EXPECT_EQ(seam_blend, tree.mesh.seam_blend[v]);
     }
     // Without wind data the PLY is the plain one.
     EXPECT_EQ(mesh_to_ply(tree.mesh, WindAttributes{}), mesh_to_ply(tree.mesh));

@@ -246,8 +246,10 @@ def write_own_glb(objects, path):
     """Ramus' minimal .glb of the objects' evaluated meshes (with the Decimate modifier, as the
     glTF exporter would): positions, triangles, the active UV map (TEXCOORD_0, a vertex split
     where its corners' UVs differ), the branch mesh's radius and distance and every mesh's wind
-    data (tree_*: INT written as float, FLOAT_VECTOR as VEC3)."""
+    data (tree_*: INT written as float, FLOAT_VECTOR as VEC3), and the branch mesh's seam blend
+    map as TEXCOORD_1 (its weight is tree_seam_blend)."""
     from array import array
+    from ramus.blender.mesh import UV_SEAM_MAP
     from ramus.core import gltf
     depsgraph = bpy.context.evaluated_depsgraph_get()
     meshes = []
@@ -281,14 +283,20 @@ def write_own_glb(objects, path):
             one = gltf.Mesh(obj.name, positions, triangles, attributes)
             uv_layer = mesh.uv_layers.active
             if uv_layer is not None:  # the branch mesh's bark UVs, the Leaves' and instances'
-                uvs = array('f', [0.0]) * (2 * len(mesh.loops))
-                uv_layer.data.foreach_get("uv", uvs)
                 loops = array('i', [0]) * (3 * len(mesh.loop_triangles))
                 mesh.loop_triangles.foreach_get("loops", loops)
-                corner_uvs = array('f', [0.0]) * (2 * len(loops))
-                corner_uvs[0::2] = array('f', [uvs[2 * c] for c in loops])
-                corner_uvs[1::2] = array('f', [uvs[2 * c + 1] for c in loops])
-                one = gltf.split_at_uv_seams(one, corner_uvs)
+
+                def corner_uvs(layer):
+                    uvs = array('f', [0.0]) * (2 * len(mesh.loops))
+                    layer.data.foreach_get("uv", uvs)
+                    out = array('f', [0.0]) * (2 * len(loops))
+                    out[0::2] = array('f', [uvs[2 * c] for c in loops])
+                    out[1::2] = array('f', [uvs[2 * c + 1] for c in loops])
+                    return out
+                seam = mesh.uv_layers.get(UV_SEAM_MAP)
+                one = gltf.split_at_uv_seams(
+                    one, corner_uvs(uv_layer),
+                    corner_uvs(seam) if seam is not None and seam != uv_layer else None)
             meshes.append(one)
         finally:
             evaluated.to_mesh_clear()

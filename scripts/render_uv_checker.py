@@ -2,7 +2,8 @@
 the default species with the Ramus Bark material for docs/user-guide.md:
 
   blender -b --factory-startup --python scripts/render_uv_checker.py -- \
-      build/ramus-addon.zip docs/images [--size 480] [--samples 16] [--bark-samples 64]
+      build/ramus-addon.zip docs/images [--size 480] [--samples 16] [--bark-samples 64] \
+      [--bark-only]
 
 It grows two small knots and writes OUT/uv_checker_fork.png (a fork of two comparable children:
 the parent's map goes on into them) and OUT/uv_checker_side.png (a thin branch leaving a thick
@@ -13,7 +14,7 @@ attributes, not by Ramus' core) as OUT/uv_checker_KNOT_islands.png. The checker 
 with 2 squares per unit, so each wrap round a branch holds 2 squares (an even number: the
 pattern repeats with period 1 in u, as the UVs do across a seam). OUT/bark_tree.png is the
 default species with its own material (Ramus Bark), OUT/bark_closeup.png its trunk and first
-knots from nearer."""
+knots from nearer. --bark-only renders only those two."""
 import argparse
 import os
 import sys
@@ -114,11 +115,12 @@ def main(argv):
     p.add_argument("--size", type=int, default=480)
     p.add_argument("--samples", type=int, default=16)
     p.add_argument("--bark-samples", type=int, default=64)
+    p.add_argument("--bark-only", action="store_true", help="only bark_tree.png, bark_closeup.png")
     args = p.parse_args(argv)
     grow_tree.load_addon(os.path.abspath(args.addon_zip))
     os.makedirs(args.out_dir, exist_ok=True)
     folder = tempfile.mkdtemp(prefix="ramus-uv-checker-")
-    for name, grammar in KNOTS.items():
+    for name, grammar in ({} if args.bark_only else KNOTS).items():
         path = os.path.join(folder, name + ".l")
         with open(path, "w") as f:
             f.write(grammar)

@@ -283,7 +283,19 @@ class InstalledAddonTest(unittest.TestCase):
         for mesh in (obj.data, bpy.data.meshes.new("uvs")):
             if mesh.name == "uvs":
                 sub("blender.mesh").fill_mesh(mesh, tree)
-            self.assertEqual([layer.name for layer in mesh.uv_layers], ["UVMap"])
+            # Both layers: the bark map (active, rendered) and the seam blend's, and its weight.
+            self.assertEqual([layer.name for layer in mesh.uv_layers], ["UVMap", "UVMap_Seam"])
+            self.assertEqual(mesh.uv_layers.active.name, "UVMap")
+            seam = array('f', bytes(8 * len(mesh.loops)))
+            mesh.uv_layers["UVMap_Seam"].data.foreach_get("uv", seam)
+            self.assertEqual(seam, tree["seam_uvs"])
+            self.assertNotEqual(seam, tree["corner_uvs"])  # abop_2_6a has side branches
+            blend = mesh.attributes["tree_seam_blend"]
+            self.assertEqual((blend.data_type, blend.domain), ('FLOAT', 'POINT'))
+            weights = array('f', bytes(4 * len(mesh.vertices)))
+            blend.data.foreach_get("value", weights)
+            self.assertEqual(weights, tree["seam_blend"])
+            self.assertEqual(max(weights), 1.0)
             uvs = array('f', bytes(8 * len(mesh.loops)))
             mesh.uv_layers["UVMap"].data.foreach_get("uv", uvs)
             self.assertEqual(uvs, tree["corner_uvs"])
@@ -860,7 +872,30 @@ class LeavesAndFlowersTest(unittest.TestCase):
                 self.assertEqual(hanging, [])
         bark = built[0].node_tree
         uv_maps = [n for n in bark.nodes if n.bl_idname == "ShaderNodeUVMap"]
-        self.assertEqual([n.uv_map for n in uv_maps], ["UVMap"])
+        self.assertEqual(sorted(n.uv_map for n in uv_maps), ["UVMap", "UVMap_Seam"])
+        self.assertEqual(bark.nodes[materials.BARK_SEAM_UV_NODE].uv_map, "UVMap_Seam")
+        # The seam blend: the weight's attribute drives the mixes of the two lookups (colour,
+        # height, image), each of whose inputs A and B comes from its own UV map.
+        blend = bark.nodes[materials.BARK_SEAM_BLEND_NODE]
+        self.assertEqual((blend.attribute_type, blend.attribute_name),
+                         ('GEOMETRY', "tree_seam_blend"))
+        mixes = [link.to_node for link in bark.links if link.from_node == blend]
+        self.assertEqual(len(mixes), 3)
+
+        def maps_upstream(node, socket_names):
+            found, todo = set(), [link.from_node for link in bark.links
+                                  if link.to_node == node and link.to_socket.name in socket_names]
+            while todo:
+                n = todo.pop()
+                if n.bl_idname == "ShaderNodeUVMap":
+                    found.add(n.uv_map)
+                todo += [link.from_node for link in bark.links if link.to_node == n]
+            return found
+        for mix in mixes:
+            self.assertEqual(maps_upstream(mix, ("A",)), {"UVMap"})
+            self.assertEqual(maps_upstream(mix, ("B",)), {"UVMap_Seam"})
+        seam_image = bark.nodes[materials.BARK_SEAM_IMAGE_NODE]
+        self.assertEqual((seam_image.bl_idname, seam_image.image), ("ShaderNodeTexImage", None))
         image = bark.nodes[materials.BARK_IMAGE_NODE]
         self.assertEqual((image.bl_idname, image.image), ("ShaderNodeTexImage", None))
         self.assertTrue(image.inputs["Vector"].is_linked)

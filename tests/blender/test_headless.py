@@ -76,9 +76,10 @@ def glb_json(path):
     return json.loads(data[20:20 + length])
 
 
-def glb_corner_uvs_by_position(path, node_name):
-    """corner_uvs_by_position of a .glb's node, read from the file itself (the accessors of
-    its mesh's primitives; positions back to Blender's Z-up, v back to Blender's, up)."""
+def glb_corner_uvs_by_position(path, node_name, texcoord="TEXCOORD_0"):
+    """corner_uvs_by_position of a .glb's node for its UV set `texcoord`, read from the file
+    itself (the accessors of its mesh's primitives; positions back to Blender's Z-up, v back to
+    Blender's, up)."""
     with open(path, "rb") as f:
         data = f.read()
     length, = struct.unpack_from("<I", data, 12)
@@ -102,15 +103,15 @@ def glb_corner_uvs_by_position(path, node_name):
     out = {}
     for primitive in doc["meshes"][node["mesh"]]["primitives"]:
         position = read(primitive["attributes"]["POSITION"])
-        texcoord = read(primitive["attributes"]["TEXCOORD_0"])
+        texcoords = read(primitive["attributes"][texcoord])
         for v in read(primitive["indices"]):
             key = (position[3 * v], -position[3 * v + 2], position[3 * v + 1])
-            out.setdefault(key, set()).add((texcoord[2 * v], 1.0 - texcoord[2 * v + 1]))
+            out.setdefault(key, set()).add((texcoords[2 * v], 1.0 - texcoords[2 * v + 1]))
     return out
 
 
-def corner_uvs_by_position(mesh):
-    """{(x, y, z): [(u, v), ...]} over every corner of `mesh` (its first UV map): what a format
+def corner_uvs_by_position(mesh, layer=0):
+    """{(x, y, z): [(u, v), ...]} over every corner of `mesh` (its UV map `layer`): what a format
     that splits vertices at seams must keep, whatever its vertex order. Positions come back
     bit for bit from a glTF (float32, axes swapped); UVs only to rounding (glTF flips v)."""
     positions = array('f', [0.0]) * (3 * len(mesh.vertices))
@@ -118,7 +119,7 @@ def corner_uvs_by_position(mesh):
     corners = array('i', [0]) * len(mesh.loops)
     mesh.loops.foreach_get("vertex_index", corners)
     uvs = array('f', [0.0]) * (2 * len(mesh.loops))
-    mesh.uv_layers[0].data.foreach_get("uv", uvs)
+    mesh.uv_layers[layer].data.foreach_get("uv", uvs)
     out = {}
     for c, v in enumerate(corners):
         out.setdefault(tuple(positions[3 * v:3 * v + 3]), set()).add((uvs[2 * c], uvs[2 * c + 1]))
@@ -222,16 +223,28 @@ class HeadlessTest(unittest.TestCase):
         # them a UV map again (the importers of 4.2-5.1 can fail on files that, like Ramus' own
         # writer's, mix SCALAR and VEC3 custom attributes: it pairs them by a set's order, so
         # the own writer's file is checked from the file only).
-        self.assertEqual([l.name for l in mesh.uv_layers], ["UVMap"])
+        # The seam blend's map goes as TEXCOORD_1 and its weight as _TREE_SEAM_BLEND.
+        self.assertEqual([l.name for l in mesh.uv_layers], ["UVMap", "UVMap_Seam"])
         expected, name = corner_uvs_by_position(mesh), trees[0].name
+        seam = corner_uvs_by_position(mesh, "UVMap_Seam")
+        self.assertNotEqual(seam, expected)
         for key in ("glb", "ramus.glb"):
             with self.subTest(writer=key):
                 self.assertTrue(same_corner_uvs(glb_corner_uvs_by_position(paths[key], name),
                                                 expected))
+                self.assertTrue(same_corner_uvs(
+                    glb_corner_uvs_by_position(paths[key], name, "TEXCOORD_1"), seam))
+        # The weight: Ramus' writer writes it; Blender's keeps tree_* attributes only through the
+        # add-on's exporter extension, which an enabled add-on provides (test_wind checks it).
+        doc = glb_json(paths["ramus.glb"])
+        node = next(n for n in doc["nodes"] if n.get("name") == name)
+        for primitive in doc["meshes"][node["mesh"]]["primitives"]:
+            self.assertIn("_TREE_SEAM_BLEND", primitive["attributes"])
         imported = import_glb(paths["glb"])
         branch = imported[name].data
-        self.assertEqual(len(branch.uv_layers), 1)
+        self.assertEqual(len(branch.uv_layers), 2)
         self.assertTrue(same_corner_uvs(corner_uvs_by_position(branch), expected))
+        self.assertTrue(same_corner_uvs(corner_uvs_by_position(branch, 1), seam))
 
     def test_leafy_tree_exports_and_render(self):
         grammar = os.path.join(OUT, "flowering.l")

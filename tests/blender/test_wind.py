@@ -226,7 +226,7 @@ class WindTest(unittest.TestCase):
             for primitive in mesh["primitives"]:
                 names |= set(primitive["attributes"])
         for name in ("_TREE_BEND_WEIGHT", "_TREE_SWAY_WEIGHT", "_TREE_PIVOT", "_TREE_PHASE",
-                     "_TREE_BRANCH"):
+                     "_TREE_BRANCH", "_TREE_SEAM_BLEND", "TEXCOORD_1"):
             self.assertIn(name, names)
 
 

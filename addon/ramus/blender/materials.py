@@ -13,7 +13,7 @@ import math
 import bpy
 
 from ..core import palette
-from .mesh import UV_MAP
+from .mesh import SEAM_BLEND, UV_MAP, UV_SEAM_MAP
 from .nodes import ensure_node_tree, link, new_node, set_input, socket
 
 MATERIAL_KEY = "ramus_material"  # custom property on Ramus' materials: their role
@@ -36,12 +36,12 @@ def _output(tree):
 
 
 def _mix(tree, data_type, location, factor=0.5, blend_type=None):
-    """ShaderNodeMix (3.4+) of `data_type` ('RGBA' or 'VECTOR'), with its A, B, Factor and
-    Result sockets of that type (3.4 lists one of each per type, same names)."""
+    """ShaderNodeMix (3.4+) of `data_type` ('RGBA', 'VECTOR' or 'FLOAT'), with its A, B, Factor
+    and Result sockets of that type (3.4 lists one of each per type, same names)."""
     node = new_node(tree, "ShaderNodeMix", location, data_type=data_type)
     if blend_type is not None:
         node.blend_type = blend_type
-    kind = 'RGBA' if data_type == 'RGBA' else 'VECTOR'
+    kind = {'RGBA': 'RGBA', 'FLOAT': 'VALUE'}.get(data_type, 'VECTOR')
     sockets = dict(factor=socket(node.inputs, "Factor", 'VALUE'), a=socket(node.inputs, "A", kind),
                    b=socket(node.inputs, "B", kind), result=socket(node.outputs, "Result", kind))
     sockets["factor"].default_value = factor
@@ -50,102 +50,138 @@ def _mix(tree, data_type, location, factor=0.5, blend_type=None):
 
 BARK_IMAGE_NODE = "Bark Image"       # the Image Texture slot the artist may fill
 BARK_IMAGE_MIX_NODE = "Bark Image Mix"  # its Factor: 0 procedural bark only, 1 the image only
+# The seam blend (docs/algorithm.md, "Seam blend"): the UV Map node of the second map, the
+# attribute that weighs it, and the second lookup of the image slot (the same image goes in both).
+BARK_SEAM_UV_NODE = "Bark Seam UV"
+BARK_SEAM_BLEND_NODE = "Bark Seam Blend"
+BARK_SEAM_IMAGE_NODE = "Bark Image (seam map)"
 
 
-def _bark_coordinates(tree):
+def _bark_coordinates(tree, uv_map, y=0):
     """The branch mesh's UVs (u: whole wraps round a branch, v along it; mesh.UV_MAP) as a point
     on a cylinder of circumference 1 per unit of u: (cos 2πu, sin 2πu) / 2π, v. A 3D texture
     there is periodic in u with period 1, so it does not break where u jumps by whole wraps (the
     seam, the knots), and texture space stays as square as the UVs. v is compressed so that
-    the bark's features run along the branch. Returns the vector output."""
-    uv = new_node(tree, "ShaderNodeUVMap", (-1900, 0))
-    uv.uv_map = UV_MAP
-    split = new_node(tree, "ShaderNodeSeparateXYZ", (-1700, 0))
+    the bark's features run along the branch. Returns the UV Map node and the vector output."""
+    uv = new_node(tree, "ShaderNodeUVMap", (-1900, y))
+    uv.uv_map = uv_map
+    split = new_node(tree, "ShaderNodeSeparateXYZ", (-1700, y))
     link(tree, uv.outputs["UV"], split.inputs[0])
-    angle = new_node(tree, "ShaderNodeMath", (-1500, 100), operation='MULTIPLY')
+    angle = new_node(tree, "ShaderNodeMath", (-1500, y + 100), operation='MULTIPLY')
     angle.inputs[1].default_value = 2.0 * math.pi
     link(tree, split.outputs["X"], angle.inputs[0])
-    cylinder = new_node(tree, "ShaderNodeCombineXYZ", (-1100, 0))
+    cylinder = new_node(tree, "ShaderNodeCombineXYZ", (-1100, y))
     for row, (operation, axis) in enumerate((('COSINE', "X"), ('SINE', "Y"))):
-        wave = new_node(tree, "ShaderNodeMath", (-1300, 150 - 120 * row), operation=operation)
+        wave = new_node(tree, "ShaderNodeMath", (-1300, y + 150 - 120 * row),
+                        operation=operation)
         link(tree, angle.outputs[0], wave.inputs[0])
-        radius = new_node(tree, "ShaderNodeMath", (-1200, 150 - 120 * row),
+        radius = new_node(tree, "ShaderNodeMath", (-1200, y + 150 - 120 * row),
                           operation='MULTIPLY')
         radius.inputs[1].default_value = 1.0 / (2.0 * math.pi)
         link(tree, wave.outputs[0], radius.inputs[0])
         link(tree, radius.outputs[0], cylinder.inputs[axis])
-    along = new_node(tree, "ShaderNodeMath", (-1300, -200), operation='MULTIPLY')
+    along = new_node(tree, "ShaderNodeMath", (-1300, y - 200), operation='MULTIPLY')
     along.inputs[1].default_value = 0.3  # plates about 3 times longer than wide
     link(tree, split.outputs["Y"], along.inputs[0])
     link(tree, along.outputs[0], cylinder.inputs["Z"])
     return uv, cylinder.outputs["Vector"]
 
 
-def _bark(material):
+def _bark_pattern(tree, point, y=0):
     """Plates split by furrows that run along the branch (a Voronoi's distance to its cell
-    edges, on the UV cylinder, bent by noise) with fibres along the branch on their faces;
-    darker and rougher in the furrows, with bump.
-    An empty Image Texture node (BARK_IMAGE_NODE) on the plain UVs is mixed over the base
-    colour by BARK_IMAGE_MIX_NODE's factor, 0 until the artist sets it."""
-    tree = ensure_node_tree(material)
-    bsdf, output = _principled(tree), _output(tree)
-    link(tree, bsdf.outputs["BSDF"], output.inputs["Surface"])
-    uv, point = _bark_coordinates(tree)
-    noise = new_node(tree, "ShaderNodeTexNoise", (-900, -250))
+    edges, at `point` on the UV cylinder, bent by noise) with fibres along the branch on their
+    faces. Returns the colour (darker in the furrows) and the height (0 deep in a furrow)."""
+    noise = new_node(tree, "ShaderNodeTexNoise", (-900, y - 250))
     if hasattr(noise, "noise_type"):  # 4.1+ (Musgrave merged in): the plain noise
         noise.noise_type = 'FBM'
     noise.inputs["Scale"].default_value = 6.0
     noise.inputs["Detail"].default_value = 8.0
     link(tree, point, noise.inputs["Vector"])
-    warp = _mix(tree, 'VECTOR', (-700, 0), factor=0.1)  # the noise bends the furrows
+    warp = _mix(tree, 'VECTOR', (-700, y), factor=0.1)  # the noise bends the furrows
     link(tree, point, warp["a"])
     link(tree, noise.outputs["Color"], warp["b"])
-    plates = new_node(tree, "ShaderNodeTexVoronoi", (-500, 0), feature='DISTANCE_TO_EDGE')
+    plates = new_node(tree, "ShaderNodeTexVoronoi", (-500, y), feature='DISTANCE_TO_EDGE')
     plates.inputs["Scale"].default_value = 7.0  # about 7 plates round one wrap
     link(tree, warp["result"], plates.inputs["Vector"])
     # Fibres: the same cylinder squeezed much more along v, so the noise draws streaks that
     # run along the branch over the plates.
-    squeeze = new_node(tree, "ShaderNodeMapping", (-700, -500))
+    squeeze = new_node(tree, "ShaderNodeMapping", (-700, y - 500))
     squeeze.inputs["Scale"].default_value = (1.0, 1.0, 0.12)
     link(tree, point, squeeze.inputs["Vector"])
-    fibres = new_node(tree, "ShaderNodeTexNoise", (-500, -500))
+    fibres = new_node(tree, "ShaderNodeTexNoise", (-500, y - 500))
     fibres.inputs["Scale"].default_value = 40.0
     fibres.inputs["Detail"].default_value = 4.0
     link(tree, squeeze.outputs["Vector"], fibres.inputs["Vector"])
     # Height: 0 deep in a furrow, rising to the plate's face, the fibres on the face.
-    depth = new_node(tree, "ShaderNodeMapRange", (-300, -250))
+    depth = new_node(tree, "ShaderNodeMapRange", (-300, y - 250))
     socket(depth.inputs, "From Max", 'VALUE').default_value = 0.22
     link(tree, plates.outputs["Distance"], socket(depth.inputs, "Value", 'VALUE'))
-    height = new_node(tree, "ShaderNodeMath", (-100, -350), operation='MULTIPLY')
+    height = new_node(tree, "ShaderNodeMath", (-100, y - 350), operation='MULTIPLY')
     link(tree, socket(depth.outputs, "Result", 'VALUE'), height.inputs[0])
     link(tree, fibres.outputs["Fac"], height.inputs[1])
-    ramp = new_node(tree, "ShaderNodeValToRGB", (-100, 150))
+    ramp = new_node(tree, "ShaderNodeValToRGB", (-100, y + 150))
     elements = ramp.color_ramp.elements
     elements[0].position, elements[0].color = 0.03, (0.012, 0.008, 0.005, 1.0)
     elements[1].position, elements[1].color = 0.45, palette.linear_rgb(165) + (1.0,)
     middle = elements.new(0.15)
     middle.color = tuple(0.55 * c for c in palette.linear_rgb(160)) + (1.0,)
     link(tree, height.outputs[0], ramp.inputs["Fac"])
-    tint = _mix(tree, 'RGBA', (100, 150), factor=0.3, blend_type='MULTIPLY')
+    tint = _mix(tree, 'RGBA', (100, y + 150), factor=0.3, blend_type='MULTIPLY')
     link(tree, ramp.outputs["Color"], tint["a"])
     link(tree, noise.outputs["Color"], tint["b"])
-    image = new_node(tree, "ShaderNodeTexImage", (-100, 450))
-    image.name = image.label = BARK_IMAGE_NODE
-    link(tree, uv.outputs["UV"], image.inputs["Vector"])  # one image tile per wrap
-    with_image = _mix(tree, 'RGBA', (300, 300), factor=0.0)
+    return tint["result"], height.outputs[0]
+
+
+def _bark(material):
+    """The bark pattern (_bark_pattern) looked up twice, on the bark UVs (UV_MAP) and on the
+    seam blend's map (UV_SEAM_MAP, the parent's bark carried over a child's base), mixed by the
+    mesh's SEAM_BLEND weight (0 where the mesh has none: the first lookup alone); darker and
+    rougher in the furrows, with bump.
+    An empty Image Texture node (BARK_IMAGE_NODE) on the plain UVs, and its twin on the seam
+    map (BARK_SEAM_IMAGE_NODE), mixed the same way, go over the base colour by
+    BARK_IMAGE_MIX_NODE's factor, 0 until the artist sets it."""
+    tree = ensure_node_tree(material)
+    bsdf, output = _principled(tree), _output(tree)
+    link(tree, bsdf.outputs["BSDF"], output.inputs["Surface"])
+    blend = new_node(tree, "ShaderNodeAttribute", (-100, 700), attribute_type='GEOMETRY',
+                     attribute_name=SEAM_BLEND)
+    blend.name = blend.label = BARK_SEAM_BLEND_NODE
+    lookups = []
+    for uv_map, y in ((UV_MAP, 0), (UV_SEAM_MAP, -1400)):
+        uv, point = _bark_coordinates(tree, uv_map, y)
+        colour, height = _bark_pattern(tree, point, y)
+        lookups.append((uv, colour, height))
+    lookups[1][0].name = lookups[1][0].label = BARK_SEAM_UV_NODE
+
+    def blended(data_type, location, first, second):
+        mixed = _mix(tree, data_type, location, factor=0.0)
+        link(tree, blend.outputs["Fac"], mixed["factor"])
+        link(tree, first, mixed["a"])
+        link(tree, second, mixed["b"])
+        return mixed["result"]
+    colour = blended('RGBA', (300, 0), lookups[0][1], lookups[1][1])
+    height = blended('FLOAT', (100, -700), lookups[0][2], lookups[1][2])
+    images = []
+    for (uv, _colour, _height), name, y in zip(lookups, (BARK_IMAGE_NODE, BARK_SEAM_IMAGE_NODE),
+                                               (450, 900)):
+        image = new_node(tree, "ShaderNodeTexImage", (-100, y))
+        image.name = image.label = name
+        link(tree, uv.outputs["UV"], image.inputs["Vector"])  # one image tile per wrap
+        images.append(image.outputs["Color"])
+    with_image = _mix(tree, 'RGBA', (500, 300), factor=0.0)
     with_image["factor"].node.name = with_image["factor"].node.label = BARK_IMAGE_MIX_NODE
-    link(tree, tint["result"], with_image["a"])
-    link(tree, image.outputs["Color"], with_image["b"])
+    link(tree, colour, with_image["a"])
+    link(tree, blended('RGBA', (300, 600), *images), with_image["b"])
     link(tree, with_image["result"], bsdf.inputs["Base Color"])
-    rough = new_node(tree, "ShaderNodeMapRange", (100, -100))
+    rough = new_node(tree, "ShaderNodeMapRange", (300, -300))
     socket(rough.inputs, "To Min", 'VALUE').default_value = 0.95  # furrows rougher than plates
     socket(rough.inputs, "To Max", 'VALUE').default_value = 0.7
-    link(tree, height.outputs[0], socket(rough.inputs, "Value", 'VALUE'))
+    link(tree, height, socket(rough.inputs, "Value", 'VALUE'))
     link(tree, socket(rough.outputs, "Result", 'VALUE'), bsdf.inputs["Roughness"])
-    bump = new_node(tree, "ShaderNodeBump", (300, -350))
+    bump = new_node(tree, "ShaderNodeBump", (500, -500))
     bump.inputs["Strength"].default_value = 0.9
     bump.inputs["Distance"].default_value = 0.05
-    link(tree, height.outputs[0], bump.inputs["Height"])
+    link(tree, height, bump.inputs["Height"])
     link(tree, bump.outputs["Normal"], bsdf.inputs["Normal"])
     set_input(bsdf, ("Specular IOR Level", "Specular"), 0.3)
 

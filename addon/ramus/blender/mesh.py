@@ -15,6 +15,12 @@ VERTEX_ATTRIBUTES = (("radius", 'FLOAT'), ("distance", 'FLOAT'), ("branch_order"
 TREE_KEY = "ramus_tree"        # custom property on a tree object: its settings (a dict)
 POINTS_KEY = "ramus_points_of"  # custom property on the instance-points object: tree name
 UV_MAP = "UVMap"  # the UV layer of the branch mesh (the core's corner_uvs) and of the Leaves
+# The seam blend (docs/algorithm.md, "Seam blend"): the second UV layer of the branch mesh (the
+# core's seam_uvs: the parent's bark carried over the base of a child that starts its own map)
+# and the POINT float that weighs it (the core's seam_blend: 1 on the knot, 0 past the child's
+# base; named like the wind data, docs/wind.md, so that the glTF exports keep it). The bark material mixes its two lookups by it.
+UV_SEAM_MAP = "UVMap_Seam"
+SEAM_BLEND = "tree_seam_blend"  # tree_*: glTF exports keep it (core/gltf.py)
 
 
 def set_attribute(mesh, name, kind, domain, values):
@@ -171,26 +177,45 @@ def _attributes(mesh, tree, smooth):
     for name, kind in VERTEX_ATTRIBUTES:
         if name in tree:  # the branch mesh has them; the Leaves mesh (leaves.py) does not
             set_attribute(mesh, name, kind, 'POINT', tree[name])
+    blend = tree.get("seam_blend")
+    if blend is not None and len(blend) == tree["vertex_count"]:
+        set_attribute(mesh, SEAM_BLEND, 'FLOAT', 'POINT', blend)
     set_wind_attributes(mesh, tree.get("wind"), tree["vertex_count"])
     return "attributes.new"
 
 
-def _uvs(mesh, tree, smooth):
-    """The UV layer UV_MAP from the tree's `corner_uvs` (array 'f', u v per corner). A seam
-    corner's u differs by whole wraps from its neighbour's on the same vertex: Blender keeps UVs
-    per corner, so no vertex is split for it. 3.5+ keeps a UV map in a FLOAT2 corner attribute
-    of its name, the one-pass way in; the legacy `uv_layers[].data.uv` is emulated there item by
-    item. 3.4 has no such attribute and takes the legacy path (a struct array, one pass too)."""
-    uvs = tree.get("corner_uvs")
-    if uvs is None or len(uvs) != 6 * tree["triangle_count"]:
-        return "none"
-    layer = mesh.uv_layers.get(UV_MAP) or mesh.uv_layers.new(name=UV_MAP)
+def _uv_layer(mesh, name, uvs):
+    """The UV layer `name` from `uvs` (array 'f', u v per corner). 3.5+ keeps a UV map in a FLOAT2
+    corner attribute of its name, the one-pass way in; the legacy `uv_layers[].data.uv` is
+    emulated there item by item. 3.4 has no such attribute and takes the legacy path (a struct
+    array, one pass too)."""
+    layer = mesh.uv_layers.get(name) or mesh.uv_layers.new(name=name)
     attr = _builtin(mesh, layer.name, 'FLOAT2', 'CORNER')
     if attr is not None:
         attr.data.foreach_set("vector", uvs)
-        return "attribute " + UV_MAP
+        return "attribute " + name
     layer.data.foreach_set("uv", uvs)
     return "uv_layers.data.uv"
+
+
+def _uvs(mesh, tree, smooth):
+    """The UV layer UV_MAP from the tree's `corner_uvs`, and UV_SEAM_MAP from its `seam_uvs`
+    where it has them (the branch mesh; the Leaves have one map). A seam corner's u differs by
+    whole wraps from its neighbour's on the same vertex: Blender keeps UVs per corner, so no
+    vertex is split for it. UV_MAP stays the active (and render) layer."""
+    corners = 6 * tree["triangle_count"]
+    uvs = tree.get("corner_uvs")
+    if uvs is None or len(uvs) != corners:
+        return "none"
+    path = _uv_layer(mesh, UV_MAP, uvs)
+    seam = tree.get("seam_uvs")
+    if seam is not None and len(seam) == corners:
+        _uv_layer(mesh, UV_SEAM_MAP, seam)
+        mesh.uv_layers.active = mesh.uv_layers[UV_MAP]
+        mesh.uv_layers[UV_MAP].active_render = True
+    elif mesh.uv_layers.get(UV_SEAM_MAP) is not None:  # left from an earlier growth
+        mesh.uv_layers.remove(mesh.uv_layers[UV_SEAM_MAP])
+    return path
 
 
 def _final_update(mesh, tree, smooth):

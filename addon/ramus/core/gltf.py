@@ -13,26 +13,31 @@ from collections import namedtuple
 
 # positions: array('f') x y z (Blender Z-up; written Y-up), triangles: array('i') of vertex
 # indices, attributes: {name: array('f') one value per vertex}, uvs: None or array('f') u v per
-# vertex (Blender's convention, v up; written as TEXCOORD_0 with v down, glTF's).
-Mesh = namedtuple("Mesh", "name positions triangles attributes uvs", defaults=(None,))
+# vertex (Blender's convention, v up; written as TEXCOORD_0 with v down, glTF's); uvs_1 the
+# same for a second map (the branch mesh's seam blend map, TEXCOORD_1).
+Mesh = namedtuple("Mesh", "name positions triangles attributes uvs uvs_1", defaults=(None, None))
 
 
-def split_at_uv_seams(mesh, corner_uvs):
-    """`mesh` with per-vertex `uvs` from `corner_uvs` (u v per triangle corner): a vertex whose
-    corners carry different UVs (a seam: u and u + N on one vertex) becomes one vertex per
-    distinct UV, its position and attributes copied; glTF has one UV per vertex. The rest of
-    the mesh, and the triangles' order, stay."""
+def split_at_uv_seams(mesh, corner_uvs, corner_uvs_1=None):
+    """`mesh` with per-vertex `uvs` from `corner_uvs` (u v per triangle corner), and `uvs_1`
+    from `corner_uvs_1` where given: a vertex whose corners carry different UVs (a seam: u and
+    u + N on one vertex) becomes one vertex per distinct pair of UVs, its position and
+    attributes copied; glTF has one UV per vertex and map. The rest of the mesh, and the
+    triangles' order, stay."""
     n = len(mesh.positions) // 3
-    index_of = {}  # (old vertex, u, v) -> new vertex
+    index_of = {}  # (old vertex, u, v[, u1, v1]) -> new vertex
     sources, triangles = array('i'), array('i', bytes(4 * len(mesh.triangles)))
-    uvs = array('f')
+    uvs, uvs_1 = array('f'), array('f')
     for corner, vertex in enumerate(mesh.triangles):
         key = (vertex, corner_uvs[2 * corner], corner_uvs[2 * corner + 1])
+        if corner_uvs_1 is not None:
+            key += (corner_uvs_1[2 * corner], corner_uvs_1[2 * corner + 1])
         new = index_of.get(key)
         if new is None:
             new = index_of[key] = len(sources)
             sources.append(vertex)
-            uvs.extend(key[1:])
+            uvs.extend(key[1:3])
+            uvs_1.extend(key[3:])
         triangles[corner] = new
     positions = array('f', bytes(12 * len(sources)))
     for k in range(3):
@@ -44,7 +49,8 @@ def split_at_uv_seams(mesh, corner_uvs):
         for k in range(per):
             out[k::per] = array(values.typecode, [values[per * v + k] for v in sources])
         attributes[name] = out
-    return Mesh(mesh.name, positions, triangles, attributes, uvs)
+    return Mesh(mesh.name, positions, triangles, attributes, uvs,
+                uvs_1 if corner_uvs_1 is not None else None)
 
 
 def write_glb(path, meshes):
@@ -67,13 +73,15 @@ def write_glb(path, meshes):
         ]
         primitive = {"attributes": {"POSITION": len(accessors) - 2},
                      "indices": len(accessors) - 1, "mode": 4}
-        if mesh.uvs is not None and len(mesh.uvs) == 2 * n:
-            texcoords = array('f', mesh.uvs)
-            texcoords[1::2] = array('f', [1.0 - v for v in mesh.uvs[1::2]])
+        for slot, uvs in enumerate((mesh.uvs, mesh.uvs_1)):
+            if uvs is None or len(uvs) != 2 * n or (slot and mesh.uvs is None):
+                continue
+            texcoords = array('f', uvs)
+            texcoords[1::2] = array('f', [1.0 - v for v in uvs[1::2]])
             blobs.append((texcoords.tobytes(), 34962))
             accessors.append({"bufferView": len(blobs) - 1, "componentType": 5126, "count": n,
                               "type": "VEC2"})
-            primitive["attributes"]["TEXCOORD_0"] = len(accessors) - 1
+            primitive["attributes"]["TEXCOORD_%d" % slot] = len(accessors) - 1
         for name, values in (mesh.attributes or {}).items():
             data = array('f', values)  # glTF has no signed 32-bit ints: INT goes as float
             vector = n > 0 and len(data) == 3 * n

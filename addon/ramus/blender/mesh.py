@@ -18,9 +18,10 @@ UV_MAP = "UVMap"  # the UV layer of the branch mesh (the core's corner_uvs) and 
 # The seam blend (docs/algorithm.md, "Seam blend"): the second UV layer of the branch mesh (the
 # core's seam_uvs: the parent's bark carried over the base of a child that starts its own map)
 # and the POINT float that weighs it (the core's seam_blend: 1 on the knot, 0 past the child's
-# base; named like the wind data, docs/wind.md, so that the glTF exports keep it). The bark material mixes its two lookups by it.
+# base; named like the wind data, docs/wind.md, so that the glTF exports keep it, core/gltf.py).
+# The bark material mixes its two lookups by it.
 UV_SEAM_MAP = "UVMap_Seam"
-SEAM_BLEND = "tree_seam_blend"  # tree_*: glTF exports keep it (core/gltf.py)
+SEAM_BLEND = "tree_seam_blend"
 
 
 def set_attribute(mesh, name, kind, domain, values):

@@ -286,36 +286,46 @@ TEST(MeshUvs, SideBranchTubesHaveSquareTexels) {
         }
 }
 
-// The stress grid of the knot tests, both methods: no flipped UV triangle, the map continuous
-// but for seams and closed borders, and (refined) most knots continuing their parent's map.
-TEST(MeshUvs, StressGridHasNoFlipsAndOnlySeamsOrClosedBorders) {
-    std::size_t trees = 0, borders = 0, seams = 0, mosaics = 0;
-    MeshStats total;
+// Meshes every case refined and direct, at resolutions 5-16 in turn, and hands each mesh to
+// check(case, refine, mesh, stats).
+template <class Check> void mesh_each(const std::vector<TreeCase>& cases, Check&& check) {
     int pick = 0;
     const int resolutions[] = {5, 6, 8, 10, 12, 16};
-    for (const TreeCase& c : stress_trees())
+    for (const TreeCase& c : cases)
         for (const bool refine : {true, false}) {
             MeshOptions options;
             options.refine = refine;
             options.resolution = resolutions[pick++ % 6];
             MeshStats stats;
             const Mesh mesh = mesh_direct(c.skeleton, options, &stats);
-            const UvVerdict v = judge_uvs(mesh);
-            ++trees;
-            borders += v.borders;
-            seams += v.seams;
-            total.uv_knots_continuous += stats.uv_knots_continuous;
-            total.uv_knots_island += stats.uv_knots_island;
-            EXPECT_EQ(v.flipped, 0u)
-                << c.name << (refine ? " refined" : " direct") << ": " << describe(v);
-            // Borders close into loops, except round a mosaic knot (the last resort, counted).
-            if (stats.uv_knots_mosaic == 0) {
-                EXPECT_EQ(v.open_borders, 0u) << c.name << ": " << describe(v);
-            }
-            mosaics += stats.uv_knots_mosaic > 0 ? 1 : 0;
-            EXPECT_EQ(v.unpaired, 0u) << c.name << ": " << describe(v);
-            EXPECT_EQ(stats.uv_flipped, v.flipped) << c.name;
+            check(c, refine, mesh, stats);
         }
+}
+
+// The stress grid of the knot tests, both methods: no flipped UV triangle, the map continuous
+// but for seams and closed borders, and (refined) most knots continuing their parent's map.
+TEST(MeshUvs, StressGridHasNoFlipsAndOnlySeamsOrClosedBorders) {
+    std::size_t trees = 0, borders = 0, seams = 0, mosaics = 0;
+    MeshStats total;
+    mesh_each(stress_trees(),
+              [&](const TreeCase& c, bool refine, const Mesh& mesh, const MeshStats& stats) {
+                  const UvVerdict v = judge_uvs(mesh);
+                  ++trees;
+                  borders += v.borders;
+                  seams += v.seams;
+                  total.uv_knots_continuous += stats.uv_knots_continuous;
+                  total.uv_knots_island += stats.uv_knots_island;
+                  EXPECT_EQ(v.flipped, 0u)
+                      << c.name << (refine ? " refined" : " direct") << ": " << describe(v);
+                  // Borders close into loops, except round a mosaic knot (the last resort,
+                  // counted).
+                  if (stats.uv_knots_mosaic == 0) {
+                      EXPECT_EQ(v.open_borders, 0u) << c.name << ": " << describe(v);
+                  }
+                  mosaics += stats.uv_knots_mosaic > 0 ? 1 : 0;
+                  EXPECT_EQ(v.unpaired, 0u) << c.name << ": " << describe(v);
+                  EXPECT_EQ(stats.uv_flipped, v.flipped) << c.name;
+              });
     std::printf("[ uv grid ] meshes %zu knots continuous %llu island %llu (meshes with a mosaic "
                 "knot %zu) seam edges %zu border edges %zu\n",
                 trees, static_cast<unsigned long long>(total.uv_knots_continuous),
@@ -413,22 +423,14 @@ TEST(MeshUvs, SeamBlendIsContinuousUnflippedAndFadesWithinTheZone) {
     cases.push_back(
         {"side branch", fork_tree({{direction(5, 0), 0.2}, {direction(60, 180), 0.04}})});
     std::size_t blends = 0;
-    int pick = 0;
-    const int resolutions[] = {5, 6, 8, 10, 12, 16};
-    for (const TreeCase& c : cases)
-        for (const bool refine : {true, false}) {
-            MeshOptions options;
-            options.refine = refine;
-            options.resolution = resolutions[pick++ % 6];
-            MeshStats stats;
-            const Mesh mesh = mesh_direct(c.skeleton, options, &stats);
-            const std::string name = c.name + (refine ? " refined" : " direct");
-            expect_seam_blend(mesh, judge_uvs(mesh), stats.uv_seam_blends, name);
-            if (c.name == "side branch") {
-                EXPECT_EQ(stats.uv_seam_blends, 1u) << name;
-            }
-            blends += stats.uv_seam_blends;
+    mesh_each(cases, [&](const TreeCase& c, bool refine, const Mesh& mesh, const MeshStats& stats) {
+        const std::string name = c.name + (refine ? " refined" : " direct");
+        expect_seam_blend(mesh, judge_uvs(mesh), stats.uv_seam_blends, name);
+        if (c.name == "side branch") {
+            EXPECT_EQ(stats.uv_seam_blends, 1u) << name;
         }
+        blends += stats.uv_seam_blends;
+    });
     std::printf("[ seam blend ] meshes %zu blended children %zu\n", 2 * cases.size(), blends);
 }
 

@@ -1243,7 +1243,7 @@ void measure_uvs(const Mesh& mesh, const std::vector<dvec3>& vertices,
 }
 
 // A child that starts its own map in a knot where the parent's map goes on (docs/algorithm.md,
-// "Seam blend"): its first ring, and the knot's triangles [first, end) and rings.
+// "Seam blend"): its first ring and its knot.
 struct BlendedChild {
     std::int32_t ring = -1;
     std::size_t knot = 0;
@@ -1258,14 +1258,13 @@ constexpr double blend_radii = 2.0;
 // (the loop P, the border of the child's hole); the child's tube goes on inside that loop,
 // ring i at arc length s shrunk towards the loop's centroid by exp(-s / r) (the exponential map
 // of a cylinder of radius r onto an annulus, conformal), and its weight falls from 1 to 0 by a
-// smoothstep over the zone. Every triangle of the zone is checked in float; a child whose
-// loop is not star-shaped enough, or whose ring is cut by a seam path, is left unblended.
+// smoothstep over the zone. Every triangle of the zone is checked in float; a child whose loop
+// is not star-shaped enough (a zone triangle would flip), or that forks or ends before its first
+// band, is left unblended.
 std::uint64_t add_seam_blend(Mesh& mesh, const std::vector<Ring>& rings,
-                             const std::vector<Band>& bands, const std::vector<Knot>& knots,
-                             const std::vector<std::int32_t>& knot_children,
-                             const std::vector<double>& perimeter,
+                             const std::vector<Band>& bands, const std::vector<double>& perimeter,
                              const std::vector<std::pair<std::size_t, std::size_t>>& knot_triangles,
-                             const std::vector<std::size_t>& band_first,
+                             const std::vector<std::size_t>& band_first, std::int32_t ring_vertices,
                              const std::vector<BlendedChild>& blended) {
     mesh.seam_uvs = mesh.corner_uvs;
     mesh.seam_blend.assign(mesh.vertex_count(), 0.0f);
@@ -1274,6 +1273,9 @@ std::uint64_t add_seam_blend(Mesh& mesh, const std::vector<Ring>& rings,
     std::vector<char> found;
     std::vector<std::int32_t> chain;
     std::vector<double> arc;
+    std::vector<std::int32_t> inside;
+    std::vector<glm::vec2> ring_uv;
+    std::vector<std::size_t> ring_uv_start;
     auto on_ring = [&](std::int32_t g, std::int32_t r) {
         const Ring& ring = rings[static_cast<std::size_t>(r)];
         return g >= ring.first_vertex && g < ring.first_vertex + ring.count;
@@ -1285,8 +1287,10 @@ std::uint64_t add_seam_blend(Mesh& mesh, const std::vector<Ring>& rings,
         loop.assign(static_cast<std::size_t>(base.count), glm::dvec2(0.0));
         found.assign(static_cast<std::size_t>(base.count), 0);
         bool single = true;
+        inside.clear();
         for (std::size_t c = 3 * first; c < 3 * end && single; ++c) {
             const std::int32_t g = mesh.triangles[c];
+            if (g >= ring_vertices) inside.push_back(g);
             if (!on_ring(g, child.ring)) continue;
             const auto j = static_cast<std::size_t>(g - base.first_vertex);
             const glm::dvec2 uv(mesh.corner_uvs[2 * c], mesh.corner_uvs[2 * c + 1]);
@@ -1332,31 +1336,44 @@ std::uint64_t add_seam_blend(Mesh& mesh, const std::vector<Ring>& rings,
         const double radius = perimeter[static_cast<std::size_t>(child.ring)] / two_pi;
         const double zone = std::min(blend_radii * radius, arc.back());
         if (!(zone > 0.0)) continue;
-        auto seam_uv = [&](std::size_t i, std::int32_t j) {
+        // Each ring's vertices in the second map (ring i's vertex j at t = j / n_i round the loop).
+        ring_uv_start.assign(1, 0);
+        ring_uv.clear();
+        for (std::size_t i = 0; i < chain.size(); ++i) {
             const Ring& ring = rings[static_cast<std::size_t>(chain[i])];
-            const double at = static_cast<double>(j) * base.count / ring.count;
-            const auto below = static_cast<std::size_t>(std::floor(at));
-            const double f = at - static_cast<double>(below);
-            const glm::dvec2 p = i == 0 ? loop[static_cast<std::size_t>(j)]
-                                        : loop[below % loop.size()] * (1.0 - f) +
-                                              loop[(below + 1) % loop.size()] * f;
-            return i == 0 ? p
-                          : centroid + (p - centroid) * std::exp(-std::min(arc[i], zone) / radius);
-        };
+            const double scale = std::exp(-std::min(arc[i], zone) / radius);
+            for (std::int32_t j = 0; j < ring.count; ++j) {
+                if (i == 0) {
+                    ring_uv.emplace_back(loop[static_cast<std::size_t>(j)]);
+                    continue;
+                }
+                const double at = static_cast<double>(j) * base.count / ring.count;
+                const auto below = static_cast<std::size_t>(at);
+                const double f = at - static_cast<double>(below);
+                const glm::dvec2 p =
+                    loop[below % loop.size()] * (1.0 - f) + loop[(below + 1) % loop.size()] * f;
+                ring_uv.emplace_back(centroid + (p - centroid) * scale);
+            }
+            ring_uv_start.push_back(ring_uv.size());
+        }
         // The zone's bands: from each ring of the chain but the last.
         bool unflipped = true;
         for (std::size_t i = 0; i + 1 < chain.size() && unflipped; ++i) {
-            const auto b =
-                static_cast<std::size_t>(rings[static_cast<std::size_t>(chain[i])].out_band);
+            const Ring& lower = rings[static_cast<std::size_t>(chain[i])];
+            const Ring& upper = rings[static_cast<std::size_t>(chain[i + 1])];
+            const auto b = static_cast<std::size_t>(lower.out_band);
             for (std::size_t t = band_first[b]; t < band_first[b + 1]; ++t) {
                 for (std::size_t k = 0; k < 3; ++k) {
                     const std::int32_t g = mesh.triangles[3 * t + k];
-                    const bool lower = on_ring(g, chain[i]);
-                    const std::size_t at = lower ? i : i + 1;
-                    const glm::dvec2 uv =
-                        seam_uv(at, g - rings[static_cast<std::size_t>(chain[at])].first_vertex);
-                    mesh.seam_uvs[6 * t + 2 * k] = static_cast<float>(uv.x);
-                    mesh.seam_uvs[6 * t + 2 * k + 1] = static_cast<float>(uv.y);
+                    const bool on_lower =
+                        g >= lower.first_vertex && g < lower.first_vertex + lower.count;
+                    const glm::vec2& uv =
+                        ring_uv[on_lower ? ring_uv_start[i] +
+                                               static_cast<std::size_t>(g - lower.first_vertex)
+                                         : ring_uv_start[i + 1] +
+                                               static_cast<std::size_t>(g - upper.first_vertex)];
+                    mesh.seam_uvs[6 * t + 2 * k] = uv.x;
+                    mesh.seam_uvs[6 * t + 2 * k + 1] = uv.y;
                 }
                 const float* q = &mesh.seam_uvs[6 * t];
                 if (!(float_uv_area(q[0], q[1], q[2], q[3], q[4], q[5]) > 0.0)) unflipped = false;
@@ -1381,16 +1398,9 @@ std::uint64_t add_seam_blend(Mesh& mesh, const std::vector<Ring>& rings,
             for (std::int32_t j = 0; j < ring.count; ++j)
                 mesh.seam_blend[static_cast<std::size_t>(ring.first_vertex + j)] = weight;
         }
-        // The knot's vertices off its parent's and children's rings: 1.
-        const Knot& knot = knots[child.knot];
-        for (std::size_t c = 3 * first; c < 3 * end; ++c) {
-            const std::int32_t g = mesh.triangles[c];
-            bool on_a_ring = on_ring(g, knot.parent_ring);
-            for (std::int32_t i = 0; i < knot.child_count && !on_a_ring; ++i)
-                on_a_ring =
-                    on_ring(g, knot_children[static_cast<std::size_t>(knot.first_child + i)]);
-            if (!on_a_ring) mesh.seam_blend[static_cast<std::size_t>(g)] = 1.0f;
-        }
+        // The knot's own vertices (on no ring): 1.
+        for (const std::int32_t g : inside)
+            mesh.seam_blend[static_cast<std::size_t>(g)] = 1.0f;
     }
     return count;
 }
@@ -1554,8 +1564,8 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
         }
         ++apex;
     }
-    stats.uv_seam_blends = add_seam_blend(mesh, rings, bands, knots, tree_rings.knot_children,
-                                          perimeter, knot_triangles, band_first, blended);
+    stats.uv_seam_blends = add_seam_blend(mesh, rings, bands, perimeter, knot_triangles, band_first,
+                                          static_cast<std::int32_t>(ranges.ring_vertices), blended);
     if (options.measure_uvs)
         measure_uvs(mesh, vertices, corner_density, ranges.bands_end, ranges.patches_end, stats);
 }

@@ -319,6 +319,29 @@ class ModuleTest(unittest.TestCase):
                             _ramus.derive(STOCHASTIC, steps=3, seed=12))
         self.assertNotEqual(a["positions"].tobytes(), c["positions"].tobytes())
 
+    def test_seam_blend(self):
+        # The seam blend's second map (laid out as corner_uvs, unreversed where it differs) and
+        # its weight per vertex in [0, 1], 1 somewhere (the knots); the stats count the children;
+        # both empty without UVs.
+        tree = _ramus.grow(PLANT, steps=4, resolution=6)
+        seam, blend, uvs = tree["seam_uvs"], tree["seam_blend"], tree["corner_uvs"]
+        self.assertEqual((seam.typecode, blend.typecode), ("f", "f"))
+        self.assertEqual(len(seam), len(uvs))
+        self.assertEqual(len(blend), tree["vertex_count"])
+        self.assertTrue(all(0.0 <= w <= 1.0 for w in blend))
+        self.assertEqual(max(blend), 1.0)
+        self.assertGreater(tree["stats"]["uv"]["seam_blends"], 0)
+        differ = 0
+        for t in range(len(seam) // 6):
+            if seam[6 * t:6 * t + 6] == uvs[6 * t:6 * t + 6]:
+                continue
+            differ += 1
+            u0, v0, u1, v1, u2, v2 = seam[6 * t:6 * t + 6]
+            self.assertGreater((u1 - u0) * (v2 - v0) - (u2 - u0) * (v1 - v0), 0.0)
+        self.assertGreater(differ, 0)
+        plain = _ramus.grow(PLANT, steps=4, resolution=6, uvs=False)
+        self.assertEqual((len(plain["seam_uvs"]), len(plain["seam_blend"])), (0, 0))
+
     def test_corner_uvs(self):
         # u v per triangle corner; the mesh is the same without them; no UV triangle is reversed;
         # bark_tile_width scales the wraps (half the width: about twice the u range).

@@ -1317,7 +1317,8 @@ std::uint64_t add_seam_blend(Mesh& mesh, const std::vector<Ring>& rings,
         }
         if (!(std::abs(area) > 0.0)) continue;
         centroid /= 3.0 * area;
-        // The chain of rings up the child, by arc length.
+        // The chain of rings up the child, by arc length, to the first past the zone.
+        const double radius = perimeter[static_cast<std::size_t>(child.ring)] / two_pi;
         chain.assign(1, child.ring);
         arc.assign(1, 0.0);
         for (std::int32_t r = child.ring; rings[static_cast<std::size_t>(r)].out_band >= 0;) {
@@ -1328,12 +1329,9 @@ std::uint64_t add_seam_blend(Mesh& mesh, const std::vector<Ring>& rings,
                                         rings[static_cast<std::size_t>(upper)].center));
             chain.push_back(upper);
             r = upper;
-            const double radius = perimeter[static_cast<std::size_t>(child.ring)] / two_pi;
             if (arc.back() >= blend_radii * radius) break;
         }
-        if (chain.size() < 2)
-            continue; // no band: the child forks or ends at once: the child forks or ends at once
-        const double radius = perimeter[static_cast<std::size_t>(child.ring)] / two_pi;
+        if (chain.size() < 2) continue; // no band: the child forks or ends at once
         const double zone = std::min(blend_radii * radius, arc.back());
         if (!(zone > 0.0)) continue;
         // Each ring's vertices in the second map (ring i's vertex j at t = j / n_i round the loop).

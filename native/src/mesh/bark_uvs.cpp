@@ -28,6 +28,9 @@ namespace {
 // A child whose ring's circumference is at least this share of its parent's continues the
 // parent's map (the wraps are shared among such children); thinner children start their own.
 constexpr double continuing_ratio = 0.5;
+// Children whose circumferences are within this share of each other count as equally thick when
+// the one that continues the parent's map is picked (KnotMapper::map).
+constexpr double tie_share = 0.99;
 
 // Where one ring's branch map stands: vertex j is k = (j - seam) mod count steps past the seam,
 // u = ring_u(map, k, count) (k = count on the far side of the seam), v constant.
@@ -38,6 +41,7 @@ struct RingMap {
     double v = 0.0;
     double density = 1.0; // target tiles per unit length (wraps / circumference)
     bool set = false;
+    bool own = false; // the ring starts its branch's own map at a knot (start_own_map)
 };
 
 // The one formula for a ring corner's u (the bands, caps and knots must agree bit for bit).
@@ -370,6 +374,24 @@ bool KnotMapper::map(const std::vector<std::int32_t>& triangles, std::size_t fir
     std::stable_sort(children_.begin(), children_.end(), [&](std::int32_t a, std::int32_t b) {
         return perimeter_[static_cast<std::size_t>(a)] > perimeter_[static_cast<std::size_t>(b)];
     });
+    // Among children as thick as the thickest (to within tie_share), the one heading most along
+    // the parent goes first: the map then goes on into the branch that continues the parent (a
+    // trunk and an equal side branch, as in Honda's tree: otherwise a tie may send the trunk's
+    // map into the side branch and start the trunk afresh, a visible ring on it).
+    if (!children_.empty()) {
+        const double thickest = perimeter_[static_cast<std::size_t>(children_[0])];
+        const dvec3& heading = ring(parent_ring).axis;
+        std::size_t straightest = 0;
+        for (std::size_t c = 1;
+             c < children_.size() &&
+             perimeter_[static_cast<std::size_t>(children_[c])] >= tie_share * thickest;
+             ++c)
+            if (glm::dot(ring(children_[c]).axis, heading) >
+                glm::dot(ring(children_[straightest]).axis, heading))
+                straightest = c;
+        std::rotate(children_.begin(), children_.begin() + static_cast<std::ptrdiff_t>(straightest),
+                    children_.begin() + static_cast<std::ptrdiff_t>(straightest) + 1);
+    }
     const RingMap& parent = maps_[static_cast<std::size_t>(parent_ring)];
     const double parent_perimeter = perimeter_[static_cast<std::size_t>(parent_ring)];
     std::size_t comparable = 0;
@@ -850,6 +872,7 @@ bool KnotMapper::try_continuous(std::size_t count) {
         m.v = ring_v[r];
         m.density = m.wraps / perimeter_[static_cast<std::size_t>(chain_ring[r])];
         m.set = true;
+        m.own = false;
     }
     for (std::size_t c = count; c < children_.size(); ++c)
         start_own_map(children_[c]);
@@ -865,6 +888,7 @@ void KnotMapper::start_own_map(std::int32_t child) {
     m.first_u = 0;
     m.v = natural_v(child, m.wraps);
     m.density = m.wraps / perimeter_[static_cast<std::size_t>(child)];
+    m.own = true;
     const Ring& p = ring(parent_ring_);
     const Ring& c = ring(child);
     double farthest = -1.0;
@@ -1218,6 +1242,167 @@ void measure_uvs(const Mesh& mesh, const std::vector<dvec3>& vertices,
         count > 0 ? static_cast<double>(at_split) / static_cast<double>(3 * count) : 0.0;
 }
 
+// A child that starts its own map in a knot where the parent's map goes on (docs/algorithm.md,
+// "Seam blend"): its first ring and its knot.
+struct BlendedChild {
+    std::int32_t ring = -1;
+    std::size_t knot = 0;
+};
+
+// The base of a blended child runs over this many of its radii (fewer where its chain of bands
+// is shorter): the SpeedTree-style blend zone.
+constexpr double blend_radii = 2.0;
+
+// The seam map (Mesh::seam_uvs, seam_blend): a copy of the bark UVs but on the base of each
+// blended child. There the knot's own map already is the parent's bark round the child's ring
+// (the loop P, the border of the child's hole); the child's tube goes on inside that loop,
+// ring i at arc length s shrunk towards the loop's centroid by exp(-s / r) (the exponential map
+// of a cylinder of radius r onto an annulus, conformal), and its weight falls from 1 to 0 by a
+// smoothstep over the zone. Every triangle of the zone is checked in float; a child whose loop
+// is not star-shaped enough (a zone triangle would flip), or that forks or ends before its first
+// band, is left unblended.
+std::uint64_t add_seam_blend(Mesh& mesh, const std::vector<Ring>& rings,
+                             const std::vector<Band>& bands, const std::vector<double>& perimeter,
+                             const std::vector<std::pair<std::size_t, std::size_t>>& knot_triangles,
+                             const std::vector<std::size_t>& band_first, std::int32_t ring_vertices,
+                             const std::vector<BlendedChild>& blended) {
+    mesh.seam_uvs = mesh.corner_uvs;
+    mesh.seam_blend.assign(mesh.vertex_count(), 0.0f);
+    std::uint64_t count = 0;
+    std::vector<glm::dvec2> loop;
+    std::vector<char> found;
+    std::vector<std::int32_t> chain;
+    std::vector<double> arc;
+    std::vector<std::int32_t> inside;
+    std::vector<glm::vec2> ring_uv;
+    std::vector<std::size_t> ring_uv_start;
+    auto on_ring = [&](std::int32_t g, std::int32_t r) {
+        const Ring& ring = rings[static_cast<std::size_t>(r)];
+        return g >= ring.first_vertex && g < ring.first_vertex + ring.count;
+    };
+    for (const BlendedChild& child : blended) {
+        const Ring& base = rings[static_cast<std::size_t>(child.ring)];
+        const auto [first, end] = knot_triangles[child.knot];
+        // The loop: the knot's UVs at the child's ring, one per vertex.
+        loop.assign(static_cast<std::size_t>(base.count), glm::dvec2(0.0));
+        found.assign(static_cast<std::size_t>(base.count), 0);
+        bool single = true;
+        inside.clear();
+        for (std::size_t c = 3 * first; c < 3 * end && single; ++c) {
+            const std::int32_t g = mesh.triangles[c];
+            if (g >= ring_vertices) inside.push_back(g);
+            if (!on_ring(g, child.ring)) continue;
+            const auto j = static_cast<std::size_t>(g - base.first_vertex);
+            const glm::dvec2 uv(mesh.corner_uvs[2 * c], mesh.corner_uvs[2 * c + 1]);
+            // A seam path through the vertex gives it copies whole tiles apart in u.
+            if (found[j] && (uv.y != loop[j].y || uv.x - loop[j].x != std::round(uv.x - loop[j].x)))
+                single = false;
+            loop[j] = uv;
+            found[j] = 1;
+        }
+        if (!single || std::count(found.begin(), found.end(), 0) > 0) continue;
+        // Unwrapped: each vertex's u within half a tile of its predecessor's (whole tiles
+        // apart are the same bark); a loop that winds round the parent is not a hole's border.
+        for (std::size_t j = 1; j < loop.size(); ++j)
+            loop[j].x += std::round(loop[j - 1].x - loop[j].x);
+        if (std::round(loop.back().x - loop.front().x) != 0.0) continue;
+        // Its area centroid.
+        double area = 0.0;
+        glm::dvec2 centroid(0.0);
+        for (std::size_t j = 0; j < loop.size(); ++j) {
+            const glm::dvec2 a = loop[j], b = loop[(j + 1) % loop.size()];
+            const double cross = a.x * b.y - b.x * a.y;
+            area += cross;
+            centroid += (a + b) * cross;
+        }
+        if (!(std::abs(area) > 0.0)) continue;
+        centroid /= 3.0 * area;
+        // The chain of rings up the child, by arc length, to the first past the zone.
+        const double radius = perimeter[static_cast<std::size_t>(child.ring)] / two_pi;
+        chain.assign(1, child.ring);
+        arc.assign(1, 0.0);
+        for (std::int32_t r = child.ring; rings[static_cast<std::size_t>(r)].out_band >= 0;) {
+            const std::int32_t upper =
+                bands[static_cast<std::size_t>(rings[static_cast<std::size_t>(r)].out_band)].upper;
+            arc.push_back(arc.back() +
+                          glm::distance(rings[static_cast<std::size_t>(r)].center,
+                                        rings[static_cast<std::size_t>(upper)].center));
+            chain.push_back(upper);
+            r = upper;
+            if (arc.back() >= blend_radii * radius) break;
+        }
+        if (chain.size() < 2) continue; // no band: the child forks or ends at once
+        const double zone = std::min(blend_radii * radius, arc.back());
+        if (!(zone > 0.0)) continue;
+        // Each ring's vertices in the second map (ring i's vertex j at t = j / n_i round the loop).
+        ring_uv_start.assign(1, 0);
+        ring_uv.clear();
+        for (std::size_t i = 0; i < chain.size(); ++i) {
+            const Ring& ring = rings[static_cast<std::size_t>(chain[i])];
+            const double scale = std::exp(-std::min(arc[i], zone) / radius);
+            for (std::int32_t j = 0; j < ring.count; ++j) {
+                if (i == 0) {
+                    ring_uv.emplace_back(loop[static_cast<std::size_t>(j)]);
+                    continue;
+                }
+                const double at = static_cast<double>(j) * base.count / ring.count;
+                const auto below = static_cast<std::size_t>(at);
+                const double f = at - static_cast<double>(below);
+                const glm::dvec2 p =
+                    loop[below % loop.size()] * (1.0 - f) + loop[(below + 1) % loop.size()] * f;
+                ring_uv.emplace_back(centroid + (p - centroid) * scale);
+            }
+            ring_uv_start.push_back(ring_uv.size());
+        }
+        // The zone's bands: from each ring of the chain but the last.
+        bool unflipped = true;
+        for (std::size_t i = 0; i + 1 < chain.size() && unflipped; ++i) {
+            const Ring& lower = rings[static_cast<std::size_t>(chain[i])];
+            const Ring& upper = rings[static_cast<std::size_t>(chain[i + 1])];
+            const auto b = static_cast<std::size_t>(lower.out_band);
+            for (std::size_t t = band_first[b]; t < band_first[b + 1]; ++t) {
+                for (std::size_t k = 0; k < 3; ++k) {
+                    const std::int32_t g = mesh.triangles[3 * t + k];
+                    const bool on_lower =
+                        g >= lower.first_vertex && g < lower.first_vertex + lower.count;
+                    const glm::vec2& uv =
+                        ring_uv[on_lower ? ring_uv_start[i] +
+                                               static_cast<std::size_t>(g - lower.first_vertex)
+                                         : ring_uv_start[i + 1] +
+                                               static_cast<std::size_t>(g - upper.first_vertex)];
+                    mesh.seam_uvs[6 * t + 2 * k] = uv.x;
+                    mesh.seam_uvs[6 * t + 2 * k + 1] = uv.y;
+                }
+                const float* q = &mesh.seam_uvs[6 * t];
+                if (!(float_uv_area(q[0], q[1], q[2], q[3], q[4], q[5]) > 0.0)) unflipped = false;
+            }
+        }
+        if (!unflipped) {
+            for (std::size_t i = 0; i + 1 < chain.size(); ++i) {
+                const auto b =
+                    static_cast<std::size_t>(rings[static_cast<std::size_t>(chain[i])].out_band);
+                std::copy(mesh.corner_uvs.begin() + static_cast<std::ptrdiff_t>(6 * band_first[b]),
+                          mesh.corner_uvs.begin() +
+                              static_cast<std::ptrdiff_t>(6 * band_first[b + 1]),
+                          mesh.seam_uvs.begin() + static_cast<std::ptrdiff_t>(6 * band_first[b]));
+            }
+            continue;
+        }
+        ++count;
+        for (std::size_t i = 0; i < chain.size(); ++i) {
+            const double x = std::min(1.0, arc[i] / zone);
+            const auto weight = static_cast<float>(1.0 - x * x * (3.0 - 2.0 * x));
+            const Ring& ring = rings[static_cast<std::size_t>(chain[i])];
+            for (std::int32_t j = 0; j < ring.count; ++j)
+                mesh.seam_blend[static_cast<std::size_t>(ring.first_vertex + j)] = weight;
+        }
+        // The knot's own vertices (on no ring): 1.
+        for (const std::int32_t g : inside)
+            mesh.seam_blend[static_cast<std::size_t>(g)] = 1.0f;
+    }
+    return count;
+}
+
 } // namespace
 
 // 9. Bark UVs: the branches' maps from the roots up, knot by knot, then the bands' and caps'
@@ -1261,6 +1446,7 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
     // The branches, parents first: each chain of bands from its first ring.
     KnotMapper mapper(vertices, rings, maps, perimeter, tile_width);
     std::vector<std::int32_t> work;
+    std::vector<BlendedChild> blended;
     for (std::size_t r = 0; r < rings.size(); ++r) {
         if (!rings[r].is_root) continue;
         RingMap& m = maps[r];
@@ -1293,9 +1479,12 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
         const auto [first, end] = knot_triangles[static_cast<std::size_t>(k)];
         if (end == first) continue;
         if (mapper.map(mesh.triangles, first, end, static_cast<std::int32_t>(r), children,
-                       mesh.corner_uvs, corner_density))
+                       mesh.corner_uvs, corner_density)) {
             ++stats.uv_knots_continuous;
-        else
+            for (const std::int32_t c : children)
+                if (maps[static_cast<std::size_t>(c)].own)
+                    blended.push_back({c, static_cast<std::size_t>(k)});
+        } else
             ++stats.uv_knots_island;
         stats.uv_knots_mosaic += mapper.mosaic() ? 1 : 0;
         for (const std::int32_t c : children)
@@ -1316,7 +1505,10 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
     // Bands: the stitch's own walk. The seam crosses each band at the first rung from the lower
     // ring's seam vertex; the triangles before that rung take u + N.
     std::size_t t = 0;
+    std::vector<std::size_t> band_first;
+    band_first.reserve(bands.size() + 1);
     for (const Band& band : bands) {
+        band_first.push_back(t);
         const Ring& lower = rings[static_cast<std::size_t>(band.lower)];
         const Ring& upper = rings[static_cast<std::size_t>(band.upper)];
         const RingMap& ml = maps[static_cast<std::size_t>(band.lower)];
@@ -1345,6 +1537,7 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
             ++t;
         });
     }
+    band_first.push_back(t);
     // Caps (add_caps' order): a fan to a pole half way round, above a tip, below a root.
     t = ranges.patches_end;
     std::size_t apex = ranges.ring_vertices;
@@ -1369,6 +1562,8 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
         }
         ++apex;
     }
+    stats.uv_seam_blends = add_seam_blend(mesh, rings, bands, perimeter, knot_triangles, band_first,
+                                          static_cast<std::int32_t>(ranges.ring_vertices), blended);
     if (options.measure_uvs)
         measure_uvs(mesh, vertices, corner_density, ranges.bands_end, ranges.patches_end, stats);
 }

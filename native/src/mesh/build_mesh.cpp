@@ -58,7 +58,8 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     const InputScale scale = validate_and_scale(skeleton, options);
     check_segment_triangles(skeleton, scale, options);
     CleanedTree tree = merge_short_segments(skeleton, scale, stats);
-    if (options.refine) clean_up_for_refinement(tree, skeleton, scale.merge_length, options.knot_cache, stats);
+    if (options.refine)
+        clean_up_for_refinement(tree, skeleton, scale.merge_length, options.knot_cache, stats);
     index_children(tree);
     order_parents_first(tree, options);
     find_pieces(tree);

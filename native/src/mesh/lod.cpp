@@ -709,8 +709,7 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
         use_setting(setting);
         std::vector<NodeId> original_id;
         return static_cast<double>(mesh_detail::count_mesh_triangles(
-            prune_skeleton(skeleton, pruned, settings[setting].stride, original_id),
-            mesh_options));
+            prune_skeleton(skeleton, pruned, settings[setting].stride, original_id), mesh_options));
     };
     // Each setting's unpruned triangle count, counted once, on demand; levels go coarser.
     std::vector<double> counts(settings.size(), -1.0);
@@ -772,8 +771,8 @@ std::vector<LodLevel> build_lods(const Tree& tree, const GrowOptions& grow_optio
             Mesh m = level.mesh;
             WindAttributes w = level.wind.branches;
             if (simplify_mesh(m, w, level.budget_triangles,
-                              static_cast<std::uint64_t>(std::floor(high)),
-                              level.simplify_rejected, level.simplify_error)) {
+                              static_cast<std::uint64_t>(std::floor(high)), level.simplify_rejected,
+                              level.simplify_error)) {
                 level.mesh = std::move(m);
                 level.wind.branches = std::move(w);
                 level.simplified = true;

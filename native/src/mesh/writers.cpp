@@ -10,8 +10,8 @@
 #include <charconv>
 #include <cstring>
 #include <fstream>
-#include <string_view>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -23,7 +23,7 @@ namespace {
 // mesh's text is never held at once. Lines are assembled in a small buffer and appended whole:
 // one append per line, not one per number and separator.
 class Output {
-  public:
+public:
     Output() = default;
     explicit Output(std::ofstream& file) : file_(&file) { text_.reserve(chunk + 4096); }
 
@@ -38,7 +38,7 @@ class Output {
         text_.clear();
     }
 
-  private:
+private:
     static constexpr std::size_t chunk = std::size_t{1} << 20;
     std::string text_;
     std::ofstream* file_ = nullptr;
@@ -47,7 +47,7 @@ class Output {
 // One text line: numbers printed into a fixed buffer (the longest line, a leaf's `f` with nine
 // indices, takes under 120 characters).
 class Line {
-  public:
+public:
     Line& text(std::string_view s) {
         std::memcpy(end_, s.data(), s.size());
         end_ += s.size();
@@ -88,7 +88,7 @@ class Line {
         out.written();
     }
 
-  private:
+private:
     static constexpr char two_digits[] = "00010203040506070809101112131415161718192021222324"
                                          "25262728293031323334353637383940414243444546474849"
                                          "50515253545556575859606162636465666768697071727374"
@@ -99,7 +99,7 @@ class Line {
 
 // One binary record (a PLY vertex or face), little-endian byte by byte, appended whole.
 class Record {
-  public:
+public:
     Record& le32(std::uint32_t value) {
         if constexpr (std::endian::native == std::endian::little) {
             std::memcpy(end_, &value, 4); // one store
@@ -136,7 +136,8 @@ class Record {
         end_ = buffer_;
         out.written();
     }
-  private:
+
+private:
     char buffer_[512]; // a record: a leaf vertex with its wind data is 41 numbers, 164 bytes
     char* end_ = buffer_;
 };
@@ -154,8 +155,7 @@ bool ends_with(std::string_view text, std::string_view suffix) {
 // The PLY faces both meshes share: three int32 corners and an int32 colour per triangle
 // (cpfg's default colour where a triangle has none).
 template <typename Triangles, typename Colours>
-void ply_faces(Output& out, const Triangles& triangles, const Colours& colours,
-               std::size_t count) {
+void ply_faces(Output& out, const Triangles& triangles, const Colours& colours, std::size_t count) {
     Record face;
     for (std::size_t t = 0; t < count; ++t) {
         face.byte(3);
@@ -197,10 +197,9 @@ std::vector<WindColumn> wind_columns(const std::vector<WindField>& fields, std::
         const std::size_t size = field.ints ? field.ints->size() : field.floats->size();
         const void* data = field.ints ? static_cast<const void*>(field.ints->data())
                                       : static_cast<const void*>(field.floats->data());
-        columns.push_back({size >= components * vertices
-                               ? static_cast<const std::uint32_t*>(data)
-                               : nullptr,
-                           components});
+        columns.push_back(
+            {size >= components * vertices ? static_cast<const std::uint32_t*>(data) : nullptr,
+             components});
     }
     return columns;
 }
@@ -231,7 +230,7 @@ std::string ply_header(const char* comment, std::size_t vertices, std::string_vi
 // the order of first use, so that the corners sharing a vertex and a UV share one vt. An open
 // addressing table on the UV's bits (0 marks a free slot), kept at most half full.
 class UvNumbering {
-  public:
+public:
     explicit UvNumbering(std::size_t expected) {
         std::size_t size = 16;
         while (size < 2 * expected)
@@ -253,7 +252,7 @@ class UvNumbering {
         }
     }
 
-  private:
+private:
     std::size_t slot(std::uint64_t key) const {
         return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
     }
@@ -320,13 +319,13 @@ void branch_ply(const Mesh& mesh, const WindAttributes* wind, Output& out) {
     const std::size_t vertices = mesh.vertex_count(), triangles = mesh.triangle_count();
     // The seam blend's weight is per vertex, so it fits PLY (its second map, per corner, does not).
     const bool blend = vertices > 0 && mesh.seam_blend.size() == vertices;
-    out.text() += ply_header("ramus direct mesh", vertices,
-                             "property float x\nproperty float y\nproperty float z\n"
-                             "property float radius\nproperty int branch_order\n"
-                             "property float distance\n" +
-                                 wind_ply_header(fields) +
-                                 (blend ? "property float seam_blend\n" : ""),
-                             triangles);
+    out.text() +=
+        ply_header("ramus direct mesh", vertices,
+                   "property float x\nproperty float y\nproperty float z\n"
+                   "property float radius\nproperty int branch_order\n"
+                   "property float distance\n" +
+                       wind_ply_header(fields) + (blend ? "property float seam_blend\n" : ""),
+                   triangles);
     auto attribute = [](const auto& values, std::size_t v) {
         return v < values.size() ? values[v]
                                  : typename std::decay_t<decltype(values)>::value_type{};

@@ -262,8 +262,10 @@ std::optional<Queries> queries_of(const SymbolTable& symbols) {
     q.question = *question;
     q.kind_of.assign(symbols.size(), Queries::none);
     bool any = false;
-    for (const auto& [name, kind] : {std::pair{"P", Queries::position}, {"H", Queries::heading},
-                                     {"U", Queries::up}, {"L", Queries::left}})
+    for (const auto& [name, kind] : {std::pair{"P", Queries::position},
+                                     {"H", Queries::heading},
+                                     {"U", Queries::up},
+                                     {"L", Queries::left}})
         if (const auto id = symbols.find(name)) {
             q.kind_of[*id] = kind;
             any = true;
@@ -372,9 +374,9 @@ Skeleton interpret_word(const Word& drawn, const SymbolTable& symbols,
         PendingRoot& root = pending_roots[static_cast<std::size_t>(-1 - state.current)];
         if (root.node == no_node) {
             check_node_limit(skeleton.size(), options.max_nodes);
-            root.node = skeleton.add_node(no_node, root.position, state.frame.heading,
-                                          state.frame.left, state.frame.up,
-                                          radius_of(state.width), 0, state.colour);
+            root.node =
+                skeleton.add_node(no_node, root.position, state.frame.heading, state.frame.left,
+                                  state.frame.up, radius_of(state.width), 0, state.colour);
             node_depth.push_back(root.depth);
         }
         return root.node;
@@ -453,7 +455,7 @@ Skeleton interpret_word(const Word& drawn, const SymbolTable& symbols,
         if (queries != nullptr) {
             const Queries::Kind kind = queries->asked_at(drawn, i);
             if (kind != Queries::none)
-                queries->answers.push_back({i + 1, kind == Queries::position ? state.position
+                queries->answers.push_back({i + 1, kind == Queries::position  ? state.position
                                                    : kind == Queries::heading ? state.frame.heading
                                                    : kind == Queries::up      ? state.frame.up
                                                                               : state.frame.left});
@@ -695,8 +697,7 @@ Skeleton interpret_word(const Word& drawn, const SymbolTable& symbols,
             // The strips between the last control point and this one: cpfg's default 1.
             const double strips = parameter_or(params, 1.0);
             if (!std::isfinite(strips) || strips < 1.0)
-                cylinder_warnings.warn("", i, i,
-                                       "asks for fewer than one strip: one is drawn");
+                cylinder_warnings.warn("", i, i, "asks for fewer than one strip: one is drawn");
             const double whole = std::isfinite(strips) ? std::round(strips) : 1.0;
             if (whole > static_cast<double>(options.max_nodes))
                 throw LimitError("nodes in the skeleton", options.max_nodes,

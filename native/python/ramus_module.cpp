@@ -608,9 +608,10 @@ struct GrowResult {
     std::vector<ramus::Surface> view_surfaces; // the view file's `surface:` declarations
     std::vector<float> positions, radius, distance;
     std::vector<std::int32_t> triangles, branch_order;
-    std::vector<std::int32_t> triangle_colours; // per triangle: its segment's colour index
-    std::vector<float> corner_uvs;              // u v per triangle corner (bark UVs)
-    std::vector<float> seam_uvs, seam_blend;    // the seam map per corner, its weight per vertex
+    std::vector<std::int32_t> triangle_colours;  // per triangle: its segment's colour index
+    std::vector<std::int32_t> triangle_textures; // per triangle: its @Tx id (empty: none set)
+    std::vector<float> corner_uvs;               // u v per triangle corner (bark UVs)
+    std::vector<float> seam_uvs, seam_blend;     // the seam map per corner, its weight per vertex
     // grow(edges=True) only, unsigned like Blender 3.4's MeshEdge.vertices, MeshLoop.edge_index
     // and MeshPolygon.loop_start: foreach_set copies a buffer in one pass only when its format
     // matches the property's signedness (about 5x faster than item by item).
@@ -622,6 +623,7 @@ struct GrowResult {
     std::vector<float> instance_position, instance_heading, instance_left, instance_up,
         instance_scale, instance_rotation;
     std::vector<std::int32_t> instance_colour;
+    std::vector<std::int32_t> instance_texture;
     // The leaf mesh (the polygons { }, triangulated; with realize_instances also the instances
     // drawn with the built-in surfaces): per vertex, per triangle.
     std::vector<float> leaf_positions, leaf_normals, leaf_uvs;
@@ -694,6 +696,7 @@ void fill_meshes(GrowResult& result, ramus::Mesh&& mesh, ramus::LeafMesh&& leave
     result.branch_order = to_vector<std::int32_t>(std::move(mesh.branch_order));
     result.distance = to_vector<float>(std::move(mesh.distance));
     result.triangle_colours = to_vector<std::int32_t>(std::move(mesh.colour));
+    result.triangle_textures = to_vector<std::int32_t>(std::move(mesh.texture));
     result.corner_uvs = to_vector<float>(std::move(mesh.corner_uvs));
     result.seam_uvs = to_vector<float>(std::move(mesh.seam_uvs));
     result.seam_blend = to_vector<float>(std::move(mesh.seam_blend));
@@ -729,6 +732,7 @@ void fill_meshes(GrowResult& result, ramus::Mesh&& mesh, ramus::LeafMesh&& leave
         push3(result.instance_scale, in.scale);
         push3(result.instance_rotation, ramus::euler_xyz(ramus::surface_rotation(in)));
         result.instance_colour.push_back(static_cast<std::int32_t>(in.colour));
+        result.instance_texture.push_back(static_cast<std::int32_t>(in.texture));
     }
     result.wind = std::move(wind);
 }
@@ -807,6 +811,7 @@ PyObject* instances_dict(ModuleState* st, const GrowResult& r) {
         !put(d, "scale", make_array(st, "f", r.instance_scale)) ||
         !put(d, "rotation", make_array(st, "f", r.instance_rotation)) ||
         !put(d, "colour", make_array(st, "i", r.instance_colour)) ||
+        !put(d, "texture", make_array(st, "i", r.instance_texture)) ||
         !put(d, "wind", wind_dict(st, r.wind.instances))) {
         Py_DECREF(d);
         return nullptr;
@@ -847,6 +852,7 @@ PyObject* result_dict(ModuleState* st, const GrowResult& r) {
                     put(d, "vertex_count", PyLong_FromSize_t(r.positions.size() / 3)) &&
                     put(d, "triangle_count", PyLong_FromSize_t(r.triangles.size() / 3)) &&
                     put(d, "triangle_colours", make_array(st, "i", r.triangle_colours)) &&
+                    put(d, "triangle_textures", make_array(st, "i", r.triangle_textures)) &&
                     put(d, "instances", instances_dict(st, r)) &&
                     put(d, "view_surfaces", view_surfaces_dict(st, r.view_surfaces)) &&
                     put(d, "wind", wind_dict(st, r.wind.branches)) &&
@@ -1293,7 +1299,9 @@ PyMethodDef module_methods[] = {
      "Grows one tree from cpfg grammar text. Returns a dict: positions (array 'f', x y z per\n"
      "vertex), triangles (array 'i', 3 vertex indices each), radius/distance (array 'f') and\n"
      "branch_order (array 'i') per vertex, triangle_colours (array 'i', the colour index\n"
-     "(`;` `,`) of each triangle's segment), corner_uvs (array 'f', the bark UV u v of every\n"
+     "(`;` `,`) of each triangle's segment), triangle_textures (array 'i', its @Tx(id)\n"
+     "texture id; empty when the grammar sets none), corner_uvs (array 'f', the bark UV u v of "
+     "every\n"
      "triangle corner in triangle-corner order: 6 per triangle; empty with uvs=False; u round a\n"
      "branch in whole wraps, v along it, in tiles of bark_tile_width world units, default a\n"
      "quarter of the thickest branch's circumference; seams are edges whose two sides differ by\n"
@@ -1308,7 +1316,7 @@ PyMethodDef module_methods[] = {
      "left, up, scale (array 'f', x y z per instance; scale in length units along the surface's\n"
      "x y z), rotation (array 'f', XYZ Euler angles in radians of the rotation whose columns\n"
      "are (-left, heading, up): surface local -> world, as Blender's Instance on Points wants),\n"
-     "colour (array 'i').\n"
+     "colour, texture (array 'i': the @Tx id, 0 for none).\n"
      "The leaves come triangulated as a second mesh apart from the branches: the polygons { }\n"
      "and, with realize_instances=True, the instances whose surface is built in (surfaces())\n"
      "or declared by the view file (view_surfaces).\n"

@@ -483,6 +483,32 @@ class InstalledAddonTest(unittest.TestCase):
         self.assertEqual([l.split("printf: ", 1)[1] for l in output.splitlines()
                           if "printf: " in l], ["at 0", "at 1", "at 2"])
 
+    def test_texture_ids_reach_the_faces_and_points(self):
+        # cpfg's @Tx(id), set alike with the colour index: the branch faces' ramus_texture_id
+        # equals their ramus_colour_index (checked against the segments in the core's tests),
+        # the instance points carry it, and a regrown tree without @Tx loses the attribute.
+        scene = bpy.context.scene
+        text = bpy.data.texts.new("textured.l")
+        self.addCleanup(bpy.data.texts.remove, text)
+        text.from_string("axiom: !(0.3) ;(3) @Tx(3) F(3) [ ;(5) @Tx(5) +(40) F(2) ~l(1) ]"
+                         " ;(7) @Tx(7) F(2) @O(0.3)\n")
+        scene.ramus.text = text
+        self.assertEqual(bpy.ops.ramus.generate(update=False), {'FINISHED'}, scene.ramus.error)
+        tree_obj = bpy.context.active_object
+        mesh = tree_obj.data
+
+        def face_ints(m, name):
+            values = array('i', [0]) * len(m.attributes[name].data)
+            m.attributes[name].data.foreach_get("value", values)
+            return values
+        self.assertEqual(face_ints(mesh, "ramus_texture_id"), face_ints(mesh, "ramus_colour_index"))
+        self.assertEqual(set(face_ints(mesh, "ramus_texture_id")), {3, 5, 7})
+        points = child(tree_obj, "ramus_points_of")
+        self.assertEqual(sorted(face_ints(points.data, "ramus_texture_id")), [5, 7])
+        text.from_string("axiom: !(0.3) F(3) [ +(40) F(2) ] F(2)\n")
+        self.assertEqual(bpy.ops.ramus.generate(update=True), {'FINISHED'}, scene.ramus.error)
+        self.assertIsNone(tree_obj.data.attributes.get("ramus_texture_id"))
+
     def test_preset_save_and_load_round_trip(self):
         presets = sub("blender.presets")
         builtin = sorted(os.listdir(presets.BUILTIN_DIR))

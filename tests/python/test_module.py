@@ -231,6 +231,15 @@ class ModuleTest(unittest.TestCase):
         self.assertEqual(list(tree["leaf_colours"]), [127])
         s = _ramus.skeleton(text, steps=0)
         self.assertEqual(list(s["colour"]), [128, 128, 3, 127, 128])
+        # No @Tx: no texture ids per triangle, 0 per instance.
+        self.assertEqual(len(tree["triangle_textures"]), 0)
+        self.assertEqual(list(inst["texture"]), [0])
+        # @Tx(id) set alike with ;(n): the same per triangle and per instance.
+        textured = _ramus.grow("angle increment: 90\naxiom: F[;(3)@Tx(3)+F~l]F\n", steps=0)
+        self.assertEqual(textured["triangle_textures"].typecode, "i")
+        self.assertEqual(list(textured["triangle_textures"]),
+                         [c if c == 3 else 0 for c in textured["triangle_colours"]])
+        self.assertEqual(list(textured["instances"]["texture"]), [3])
 
     def test_leaves(self):
         # ABOP Fig. 1.25's leaf (6 vertices, 4 triangles) and a triangle (1 triangle).

@@ -27,8 +27,8 @@ from bpy.props import PointerProperty, StringProperty
 from ..core import native, palette
 from . import materials
 from .leaves import COLOUR_INDEX_ATTRIBUTE, fill_with_uvs
-from .mesh import (POINTS_KEY, TREE_KEY, child_object, points_object, remove_object,
-                   set_attribute, set_positions, set_wind_attributes, sync_child)
+from .mesh import (POINTS_KEY, TEXTURE_ID_ATTRIBUTE, TREE_KEY, child_object, points_object,
+                   remove_object, set_attribute, set_positions, set_wind_attributes, sync_child)
 from .nodes import clear_group_interface, group_socket, has_node_type, link, new_node, socket
 
 MODIFIER = "Ramus Instances"
@@ -60,6 +60,9 @@ def fill_points(mesh, instances):
     set_attribute(mesh, materials.COLOR_ATTRIBUTE, 'FLOAT_COLOR', 'POINT',
                   palette.rgba_array(colours))
     set_attribute(mesh, COLOUR_INDEX_ATTRIBUTE, 'INT', 'POINT', colours)
+    textures = instances.get("texture", ())
+    if any(textures):  # only where the grammar set @Tx (a fresh mesh: nothing to remove)
+        set_attribute(mesh, TEXTURE_ID_ATTRIBUTE, 'INT', 'POINT', textures)
     set_attribute(mesh, "heading", 'FLOAT_VECTOR', 'POINT', instances["heading"])
     set_attribute(mesh, "up", 'FLOAT_VECTOR', 'POINT', instances["up"])
     set_wind_attributes(mesh, instances.get("wind"), instances["count"])

@@ -101,6 +101,7 @@ def _fill_branches(mesh, level, smooth):
     tree_mesh.fill_mesh(mesh, level, smooth)
     tree_mesh.set_attribute(mesh, tree_leaves.COLOUR_INDEX_ATTRIBUTE, 'INT', 'FACE',
                             level["triangle_colours"])
+    tree_mesh.set_texture_ids(mesh, level.get("triangle_textures", ()))
     if len(mesh.materials) == 0:  # a refilled level keeps the artist's material
         mesh.materials.append(materials.material("bark"))
 

@@ -36,6 +36,20 @@ def set_attribute(mesh, name, kind, domain, values):
     attr.data.foreach_set(key, values)
 
 
+# cpfg's @Tx(id) texture id per triangle (docs/grammar.md): carried for the artist's materials
+# (an Attribute node reads it), only on trees whose grammar sets one.
+TEXTURE_ID_ATTRIBUTE = "ramus_texture_id"
+
+
+def set_texture_ids(mesh, per_triangle):
+    """The tree's per-triangle @Tx ids as a FACE attribute; none (and an old one removed) when
+    the grammar set none."""
+    if len(per_triangle):
+        set_attribute(mesh, TEXTURE_ID_ATTRIBUTE, 'INT', 'FACE', per_triangle)
+    elif mesh.attributes.get(TEXTURE_ID_ATTRIBUTE) is not None:
+        mesh.attributes.remove(mesh.attributes[TEXTURE_ID_ATTRIBUTE])
+
+
 def _code_of(prop):
     """The array typecode Blender's foreach_set copies in one pass for this int property: 'I' for
     an UNSIGNED one (the corner, edge and polygon indices of the legacy API), else 'i' (generic

@@ -215,6 +215,7 @@ def _dress(context, obj, tree, decimate, points):
     the mesh has no material yet: the artist's stays), Decimate, Leaves and instance points."""
     tree_mesh.set_attribute(obj.data, tree_leaves.COLOUR_INDEX_ATTRIBUTE, 'INT', 'FACE',
                             tree["triangle_colours"])
+    tree_mesh.set_texture_ids(obj.data, tree.get("triangle_textures", ()))
     if len(obj.data.materials) == 0:
         obj.data.materials.append(materials.material("bark"))
     tree_mesh.set_decimate(obj, decimate)

@@ -32,6 +32,9 @@ struct Mesh {
     // Per triangle: the colour index (Skeleton::colour) of the segment whose tube or cap it belongs
     // to; a knot's triangles take the knot node's colour (docs/grammar.md, "Colour").
     std::vector<std::int32_t> colour;
+    // Per triangle, the same way: the texture id (Skeleton::texture, `@Tx(id)`); empty when no
+    // node has one.
+    std::vector<std::int32_t> texture;
     // Bark UVs per triangle corner (u, v for corner 0, 1, 2 of triangle 0, then triangle 1, ...),
     // empty when MeshOptions::uvs is off. u runs round a branch in a whole number of wraps, v
     // along it, in texture tiles; a seam is an edge whose two sides differ by a whole number in u

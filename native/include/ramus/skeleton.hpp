@@ -25,6 +25,7 @@ struct Instance {
     glm::dvec3 position{0.0};
     glm::dvec3 heading{0.0, 0.0, 1.0}, left{-1.0, 0.0, 0.0}, up{0.0, -1.0, 0.0};
     std::uint32_t colour = 128; // the turtle's colour index (`;` `,` `'`) at the module
+    std::uint32_t texture = 0;  // the turtle's texture id (`@Tx(id)`, 0: none) at the module
     std::size_t module = 0;     // index of its `~` / `@O` / `@c` / `@o` in the drawn word
     // The node the turtle's last segment ended at when the instance was placed (the branch it
     // hangs on, for the wind data: ramus/wind.hpp); no_node before the piece's first segment.
@@ -71,6 +72,9 @@ struct Skeleton {
     // The turtle's colour index (`;` `,`, cpfg's default 128) when the segment ending here was
     // drawn; for a root, when the piece's first segment was drawn.
     std::vector<std::uint32_t> colour;
+    // The turtle's texture id (cpfg's `@Tx(id)`; 0 before any) when the segment ending here was
+    // drawn: carried to the mesh's triangles (Mesh::texture), not drawn.
+    std::vector<std::uint32_t> texture;
     std::vector<Instance> instances;
     std::vector<Polygon> polygons; // in the order of their `}`
 
@@ -82,7 +86,9 @@ struct Skeleton {
     // Appends a node and links it as the last child of `parent_node` (or as a root).
     NodeId add_node(NodeId parent_node, const glm::dvec3& position, const glm::dvec3& heading,
                     const glm::dvec3& left, const glm::dvec3& up, double radius,
-                    std::uint32_t branch_order, std::uint32_t colour = 128);
+                    std::uint32_t branch_order, std::uint32_t colour = 128,
+                    std::uint32_t texture = 0);
+    bool has_textures() const; // any node with a texture id other than 0
 };
 
 // The child that continues node n's axis (its branch, docs/wind.md): the first child drawn with

@@ -17,20 +17,22 @@ namespace mesh_detail {
 
 namespace {
 
-// The colour index of every triangle (Mesh::colour). A node's id is larger than its ancestors'
-// (the turtle appends nodes), so on a band, a cap or the direct method's stitch from a knot's
-// parent contour to a child's ring, the largest node among the triangle's vertices is the node
-// that ends its segment: the triangle is part of that segment's tube. A refined knot patch's
-// triangles all take the knot node's colour (the parent segment's).
-void fill_triangle_colours(Mesh& mesh, const Skeleton& skeleton, const TreeRings& tree_rings,
-                           const std::vector<BuiltPatch>& patches, std::size_t composite_end,
-                           std::size_t patches_end) {
+// A per-node value carried to every triangle (the colour index into Mesh::colour, the texture
+// id into Mesh::texture). A node's id is larger than its ancestors' (the turtle appends nodes),
+// so on a band, a cap or the direct method's stitch from a knot's parent contour to a child's
+// ring, the largest node among the triangle's vertices is the node that ends its segment: the
+// triangle is part of that segment's tube. A refined knot patch's triangles all take the knot
+// node's value (the parent segment's).
+void fill_triangle_values(std::vector<std::int32_t>& out,
+                          const std::vector<std::uint32_t>& per_node, std::int32_t missing,
+                          const Mesh& mesh, const TreeRings& tree_rings,
+                          const std::vector<BuiltPatch>& patches, std::size_t composite_end,
+                          std::size_t patches_end) {
     const std::size_t count = mesh.triangle_count();
-    mesh.colour.assign(count, static_cast<std::int32_t>(Polygon::default_colour));
-    auto colour_of = [&](NodeId node) {
+    out.assign(count, missing);
+    auto value_of = [&](NodeId node) {
         const auto n = static_cast<std::size_t>(node);
-        return n < skeleton.colour.size() ? static_cast<std::int32_t>(skeleton.colour[n])
-                                          : static_cast<std::int32_t>(Polygon::default_colour);
+        return n < per_node.size() ? static_cast<std::int32_t>(per_node[n]) : missing;
     };
     auto node_of = [&](std::size_t t, int k) {
         return mesh
@@ -38,15 +40,15 @@ void fill_triangle_colours(Mesh& mesh, const Skeleton& skeleton, const TreeRings
     };
     for (std::size_t t = 0; t < count; ++t) {
         if (t >= composite_end && t < patches_end) continue; // below
-        mesh.colour[t] = colour_of(std::max({node_of(t, 0), node_of(t, 1), node_of(t, 2)}));
+        out[t] = value_of(std::max({node_of(t, 0), node_of(t, 1), node_of(t, 2)}));
     }
     std::size_t t = composite_end;
     for (const BuiltPatch& built : patches) {
         const Knot& knot = tree_rings.knots[built.knot];
-        const std::int32_t colour =
-            colour_of(tree_rings.rings[static_cast<std::size_t>(knot.parent_ring)].node);
+        const std::int32_t value =
+            value_of(tree_rings.rings[static_cast<std::size_t>(knot.parent_ring)].node);
         for (std::size_t i = 0; i < built.patch.triangles.size() && t < patches_end; ++i)
-            mesh.colour[t++] = colour;
+            out[t++] = value;
     }
 }
 
@@ -100,8 +102,12 @@ Mesh build_mesh(const Skeleton& skeleton, const MeshOptions& options, MeshStats*
     stats.rings = tree_rings.rings.size();
     fill_output_arrays(mesh, vertices, skeleton, tree, tree_rings, refined_knots.patches,
                        ring_vertices, apex_node);
-    fill_triangle_colours(mesh, skeleton, tree_rings, refined_knots.patches, composite_end,
-                          patches_end);
+    fill_triangle_values(mesh.colour, skeleton.colour,
+                         static_cast<std::int32_t>(Polygon::default_colour), mesh, tree_rings,
+                         refined_knots.patches, composite_end, patches_end);
+    if (skeleton.has_textures())
+        fill_triangle_values(mesh.texture, skeleton.texture, 0, mesh, tree_rings,
+                             refined_knots.patches, composite_end, patches_end);
     const std::size_t surface_vertices = ring_vertices; // rings + patch interiors, not apexes
     if (options.measure_fidelity)
         measure_fidelity(mesh, vertices, surface_vertices, skeleton, tree, options, stats);

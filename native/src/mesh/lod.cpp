@@ -159,7 +159,8 @@ Skeleton prune_skeleton(const Skeleton& skeleton, const std::vector<char>& prune
         }
         new_id[i] =
             out.add_node(from, skeleton.position[i], heading, skeleton.left[i], skeleton.up[i],
-                         skeleton.radius[i], skeleton.branch_order[i], skeleton.colour[i]);
+                         skeleton.radius[i], skeleton.branch_order[i], skeleton.colour[i],
+                         i < skeleton.texture.size() ? skeleton.texture[i] : 0u);
         out.distance.back() = skeleton.distance[i];
         original_id.push_back(static_cast<NodeId>(i));
     }
@@ -349,6 +350,7 @@ struct Wedges {
     std::vector<std::uint32_t> vertex; // per wedge: its mesh vertex
     std::vector<float> uv;             // per wedge (empty without UVs)
     std::vector<std::int32_t> colour;  // per wedge: the colour of its first triangle
+    std::vector<std::int32_t> texture; // per wedge: its first triangle's texture id (or empty)
     std::vector<unsigned int> corners; // per corner: its wedge
 };
 
@@ -382,6 +384,7 @@ Wedges make_wedges(const Mesh& mesh) {
             w.positions.insert(w.positions.end(), p, p + 3);
             if (uvs) w.uv.insert(w.uv.end(), {u, t});
             w.colour.push_back(c / 3 < mesh.colour.size() ? mesh.colour[c / 3] : 0);
+            if (!mesh.texture.empty()) w.texture.push_back(mesh.texture[c / 3]);
         }
         w.corners[c] = static_cast<unsigned int>(wedge);
     }
@@ -390,9 +393,9 @@ Wedges make_wedges(const Mesh& mesh) {
 
 // The simplified mesh over the wedges' triangles `corners`: the used vertices (compacted, in
 // their old order), their attributes copied, each corner's UV its wedge's, each triangle's colour
-// the one most of its corners' wedges carry (the first corner's on a tie). Triangles whose corners
-// fell onto one mesh vertex (two wedges of a seam) are dropped; the check afterwards judges
-// what is left.
+// (and texture id) the one most of its corners' wedges carry (the first corner's on a tie).
+// Triangles whose corners fell onto one mesh vertex (two wedges of a seam) are dropped; the check
+// afterwards judges what is left.
 Mesh mesh_from_wedges(const Mesh& mesh, const Wedges& w, const std::vector<unsigned int>& corners,
                       std::vector<std::uint32_t>& kept_vertices) {
     Mesh out;
@@ -415,8 +418,12 @@ Mesh mesh_from_wedges(const Mesh& mesh, const Wedges& w, const std::vector<unsig
             out.corner_uvs.insert(out.corner_uvs.end(),
                                   {w.uv[2 * a], w.uv[2 * a + 1], w.uv[2 * b], w.uv[2 * b + 1],
                                    w.uv[2 * c], w.uv[2 * c + 1]});
-        const std::int32_t ca = w.colour[a], cb = w.colour[b], cc = w.colour[c];
-        out.colour.push_back(cb == cc && cb != ca ? cb : ca);
+        const auto most = [&](const std::vector<std::int32_t>& per_wedge) {
+            const std::int32_t ka = per_wedge[a], kb = per_wedge[b], kc = per_wedge[c];
+            return kb == kc && kb != ka ? kb : ka;
+        };
+        out.colour.push_back(most(w.colour));
+        if (!w.texture.empty()) out.texture.push_back(most(w.texture));
     }
     out.positions = gather(mesh.positions, kept_vertices, 3);
     out.radius = gather(mesh.radius, kept_vertices, 1);

@@ -153,17 +153,21 @@ bool ends_with(std::string_view text, std::string_view suffix) {
 }
 
 // The PLY faces both meshes share: three int32 corners and an int32 colour per triangle
-// (cpfg's default colour where a triangle has none).
+// (cpfg's default colour where a triangle has none), then the texture id where `textures` has
+// one per triangle (the branch mesh of a grammar with @Tx).
 template <typename Triangles, typename Colours>
-void ply_faces(Output& out, const Triangles& triangles, const Colours& colours, std::size_t count) {
+void ply_faces(Output& out, const Triangles& triangles, const Colours& colours, std::size_t count,
+               const std::vector<std::int32_t>* textures = nullptr) {
+    const bool with_textures = textures != nullptr && textures->size() == count && count > 0;
     Record face;
     for (std::size_t t = 0; t < count; ++t) {
         face.byte(3);
         for (std::size_t k = 0; k < 3; ++k)
             face.le32(static_cast<std::uint32_t>(triangles[3 * t + k]));
         face.le32(static_cast<std::uint32_t>(
-                      t < colours.size() ? colours[t] : std::int32_t{Polygon::default_colour}))
-            .end(out);
+            t < colours.size() ? colours[t] : std::int32_t{Polygon::default_colour}));
+        if (with_textures) face.le32(static_cast<std::uint32_t>((*textures)[t]));
+        face.end(out);
     }
 }
 
@@ -216,13 +220,15 @@ std::vector<WindField> wind_fields_of(const WindAttributes* wind) {
 
 // "element vertex N ... element face M ... end_header" around the vertex properties given.
 std::string ply_header(const char* comment, std::size_t vertices, std::string_view properties,
-                       std::size_t triangles) {
+                       std::size_t triangles, bool textures = false) {
     std::string out = "ply\nformat binary_little_endian 1.0\ncomment ";
     out += comment;
     out += "\nelement vertex " + std::to_string(vertices) + "\n";
     out += properties;
     out += "element face " + std::to_string(triangles) +
-           "\nproperty list uchar int vertex_indices\nproperty int colour\nend_header\n";
+           "\nproperty list uchar int vertex_indices\nproperty int colour\n";
+    if (textures) out += "property int texture\n";
+    out += "end_header\n";
     return out;
 }
 
@@ -325,7 +331,7 @@ void branch_ply(const Mesh& mesh, const WindAttributes* wind, Output& out) {
                    "property float radius\nproperty int branch_order\n"
                    "property float distance\n" +
                        wind_ply_header(fields) + (blend ? "property float seam_blend\n" : ""),
-                   triangles);
+                   triangles, triangles > 0 && mesh.texture.size() == triangles);
     auto attribute = [](const auto& values, std::size_t v) {
         return v < values.size() ? values[v]
                                  : typename std::decay_t<decltype(values)>::value_type{};
@@ -341,7 +347,7 @@ void branch_ply(const Mesh& mesh, const WindAttributes* wind, Output& out) {
         if (blend) vertex.le_float(mesh.seam_blend[v]);
         vertex.end(out);
     }
-    ply_faces(out, mesh.triangles, mesh.colour, triangles);
+    ply_faces(out, mesh.triangles, mesh.colour, triangles, &mesh.texture);
 }
 
 void leaf_obj(const LeafMesh& mesh, Output& out) {

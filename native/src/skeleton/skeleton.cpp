@@ -4,6 +4,7 @@
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace ramus {
@@ -34,7 +35,8 @@ std::vector<NodeId> Skeleton::roots() const {
 NodeId Skeleton::add_node(NodeId parent_node, const glm::dvec3& node_position,
                           const glm::dvec3& node_heading, const glm::dvec3& node_left,
                           const glm::dvec3& node_up, double node_radius,
-                          std::uint32_t node_branch_order, std::uint32_t node_colour) {
+                          std::uint32_t node_branch_order, std::uint32_t node_colour,
+                          std::uint32_t node_texture) {
     const auto id = static_cast<NodeId>(size());
     position.push_back(node_position);
     heading.push_back(node_heading);
@@ -48,6 +50,7 @@ NodeId Skeleton::add_node(NodeId parent_node, const glm::dvec3& node_position,
     last_child.push_back(no_node);
     branch_order.push_back(node_branch_order);
     colour.push_back(node_colour);
+    texture.push_back(node_texture);
     double path_length = 0.0;
     if (parent_node != no_node) {
         const auto p = static_cast<std::size_t>(parent_node);
@@ -116,7 +119,15 @@ void append_json_string(std::string& out, std::string_view text) {
     out += '"';
 }
 
+bool Skeleton::has_textures() const {
+    return std::any_of(texture.begin(), texture.end(), [](std::uint32_t t) { return t != 0; });
+}
+
 std::string skeleton_to_json(const Skeleton& skeleton) {
+    // "texture" only where a grammar set one (@Tx), so other skeletons print as before.
+    const bool textures =
+        skeleton.has_textures() || std::any_of(skeleton.instances.begin(), skeleton.instances.end(),
+                                               [](const Instance& i) { return i.texture != 0; });
     std::string out = "{\"nodes\": [";
     for (std::size_t i = 0; i < skeleton.size(); ++i) {
         out += i ? ",\n  " : "\n  ";
@@ -133,10 +144,13 @@ std::string skeleton_to_json(const Skeleton& skeleton) {
         append_vector(out, skeleton.up[i]);
         out += ", \"radius\": " + format_number(skeleton.radius[i]);
         out += ", \"branch_order\": " + std::to_string(skeleton.branch_order[i]);
-        out += ", \"colour\": " +
-               std::to_string(i < skeleton.colour.size() ? skeleton.colour[i]
-                                                         : Polygon::default_colour) +
-               "}";
+        out +=
+            ", \"colour\": " + std::to_string(i < skeleton.colour.size() ? skeleton.colour[i]
+                                                                         : Polygon::default_colour);
+        if (textures)
+            out += ", \"texture\": " +
+                   std::to_string(i < skeleton.texture.size() ? skeleton.texture[i] : 0u);
+        out += '}';
     }
     out += skeleton.size() ? "\n], \"instances\": [" : "], \"instances\": [";
     for (std::size_t i = 0; i < skeleton.instances.size(); ++i) {
@@ -154,7 +168,9 @@ std::string skeleton_to_json(const Skeleton& skeleton) {
         append_vector(out, inst.up);
         out += ", \"scale\": ";
         append_vector(out, inst.scale);
-        out += ", \"colour\": " + std::to_string(inst.colour) + '}';
+        out += ", \"colour\": " + std::to_string(inst.colour);
+        if (textures) out += ", \"texture\": " + std::to_string(inst.texture);
+        out += '}';
     }
     out += skeleton.instances.empty() ? "], \"polygons\": [" : "\n], \"polygons\": [";
     for (std::size_t i = 0; i < skeleton.polygons.size(); ++i) {

@@ -45,6 +45,7 @@ enum class Action : std::uint8_t {
     cylinder_radius,      // @Gr (not supported: warned)
     move_to,              // @M
     set_heading,          // @R
+    texture,              // @Tx(id): the texture id nodes and instances carry
     not_drawn,            // cpfg @-names Ramus reads but does not draw (warned)
 };
 
@@ -101,7 +102,7 @@ std::vector<Action> action_table(const SymbolTable& symbols) {
         {"@PS", Action::not_drawn},
         {"@PC", Action::not_drawn},
         {"@PD", Action::not_drawn},
-        {"@Tx", Action::not_drawn},
+        {"@Tx", Action::texture},
         {"@Ti", Action::not_drawn},
         {"@Td", Action::not_drawn},
         {"@Tp", Action::not_drawn},
@@ -190,6 +191,7 @@ struct State {
     NodeId current = -1;
     std::uint32_t depth = 0;
     std::uint32_t colour = Polygon::default_colour; // colour index, 0..255 (cpfg's colormap)
+    std::uint32_t texture = 0;                      // @Tx(id): carried, not drawn (0: none)
     Cylinder cylinder;
 };
 
@@ -374,9 +376,9 @@ Skeleton interpret_word(const Word& drawn, const SymbolTable& symbols,
         PendingRoot& root = pending_roots[static_cast<std::size_t>(-1 - state.current)];
         if (root.node == no_node) {
             check_node_limit(skeleton.size(), options.max_nodes);
-            root.node =
-                skeleton.add_node(no_node, root.position, state.frame.heading, state.frame.left,
-                                  state.frame.up, radius_of(state.width), 0, state.colour);
+            root.node = skeleton.add_node(no_node, root.position, state.frame.heading,
+                                          state.frame.left, state.frame.up, radius_of(state.width),
+                                          0, state.colour, state.texture);
             node_depth.push_back(root.depth);
         }
         return root.node;
@@ -414,7 +416,8 @@ Skeleton interpret_word(const Word& drawn, const SymbolTable& symbols,
                 const std::uint32_t order =
                     skeleton.branch_order[p] + (state.depth > node_depth[p] ? 1u : 0u);
                 node = skeleton.add_node(node, position, heading, left, glm::cross(heading, left),
-                                         c.radius + (r1 - c.radius) * t, order, state.colour);
+                                         c.radius + (r1 - c.radius) * t, order, state.colour,
+                                         state.texture);
                 node_depth.push_back(state.depth);
             }
             c.node = node;
@@ -443,6 +446,7 @@ Skeleton interpret_word(const Word& drawn, const SymbolTable& symbols,
         instance.left = state.frame.left;
         instance.up = state.frame.up;
         instance.colour = state.colour;
+        instance.texture = state.texture;
         instance.module = module;
         instance.node = last_node();
         skeleton.instances.push_back(std::move(instance));
@@ -500,9 +504,9 @@ Skeleton interpret_word(const Word& drawn, const SymbolTable& symbols,
             const std::uint32_t order =
                 skeleton.branch_order[p] + (state.depth > node_depth[p] ? 1u : 0u);
             const double sign = length < 0 ? -1.0 : 1.0;
-            state.current = skeleton.add_node(from, state.position, sign * state.frame.heading,
-                                              sign * state.frame.left, state.frame.up,
-                                              radius_of(state.width), order, state.colour);
+            state.current = skeleton.add_node(
+                from, state.position, sign * state.frame.heading, sign * state.frame.left,
+                state.frame.up, radius_of(state.width), order, state.colour, state.texture);
             node_depth.push_back(state.depth);
             break;
         }
@@ -629,6 +633,17 @@ Skeleton interpret_word(const Word& drawn, const SymbolTable& symbols,
             break;
         case Action::polygon_vertex:
             break; // recorded below; outside a polygon cpfg's `.` is a spline point: ignored
+        case Action::texture: {
+            // @Tx(id): cpfg's texture for what follows; Ramus carries the id to the nodes (and
+            // so the triangles) and instances drawn after it, for the artist's materials.
+            if (params.empty() || !std::isfinite(params[0]) || params[0] < 0 ||
+                params[0] > 4294967295.0) {
+                drawing_warnings.warn("", i, i, "needs a texture id >= 0, @Tx(id): ignored");
+                break;
+            }
+            state.texture = static_cast<std::uint32_t>(std::trunc(params[0]));
+            break;
+        }
         case Action::move_to: {
             // @M(x, y, z): the turtle jumps there without drawing (a new piece, like f).
             if (params.size() < 3) {

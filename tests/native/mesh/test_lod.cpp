@@ -195,6 +195,31 @@ TEST(Lod, CountsAndCachedKnotsGiveTheMesherOwnMesh) {
     }
 }
 
+// Every level carries the @Tx texture ids as it carries the colours: set alike, they stay
+// equal per triangle, re-meshed or simplified.
+TEST(Lod, LevelsCarryTheTextureIdsAsTheColours) {
+    const Grammar grammar = Grammar::parse(
+        "axiom: !(0.5) ;(1) @Tx(1) A(1)\n"
+        "A(k) --> F(1) [ ;(k+1) @Tx(k+1) +(35) !(0.2) A(k+1) ] /(137.5)"
+        " [ ;(k+2) @Tx(k+2) -(35) !(0.15) A(k+2) ] F(0.8) A(k)\n",
+        "textures.l");
+    GrowOptions options = species_options(6);
+    options.width_scale = 0.1;
+    const Tree tree = grow(grammar, options);
+    ASSERT_EQ(tree.mesh.texture, tree.mesh.colour);
+    const std::vector<LodLevel> levels = build_lods(tree, options, LodOptions{});
+    ASSERT_GE(levels.size(), 3u);
+    bool simplified = false;
+    for (std::size_t k = 0; k < levels.size(); ++k) {
+        SCOPED_TRACE("LOD" + std::to_string(k));
+        EXPECT_EQ(levels[k].mesh.texture.size(), levels[k].mesh.triangle_count());
+        EXPECT_EQ(levels[k].mesh.texture, levels[k].mesh.colour);
+        simplified = simplified || levels[k].simplified;
+    }
+    std::printf("[ lod  ] textures: %zu levels, %s simplified\n", levels.size(),
+                simplified ? "some" : "none");
+}
+
 TEST(Lod, BudgetTextAndPaths) {
     EXPECT_EQ(parse_lod_budget("100,50,25,10"), (std::vector<double>{1.0, 0.5, 0.25, 0.1}));
     EXPECT_THROW(parse_lod_budget("100,,10"), Error);

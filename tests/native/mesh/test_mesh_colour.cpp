@@ -84,6 +84,29 @@ TEST_P(TriangleColours, MatchTheNearestSegmentsColour) {
 
 INSTANTIATE_TEST_SUITE_P(DirectAndRefined, TriangleColours, ::testing::Values(false, true));
 
+// @Tx(id) is carried to the triangles the way the colour index is (one rule: the segment a
+// triangle belongs to), so on a tree that sets both alike the two per-triangle arrays are equal;
+// the colours are checked against the nearest segment above. The levels of detail carry it too.
+TEST_P(TriangleColours, TexturesFollowTheSameSegmentsAsColours) {
+    const ramus::Grammar grammar =
+        ramus::Grammar::parse("angle increment: 50\naxiom: !(0.3);(3)@Tx(3)F(3)[;(1)@Tx(1)+F(3)]"
+                              "[;(2)@Tx(2)-F(3)];(9)@Tx(9)F(3)\n");
+    const ramus::Skeleton s =
+        ramus::interpret(grammar.axiom(), grammar.symbols(), grammar.turtle());
+    ASSERT_EQ(s.texture, s.colour);
+    ramus::MeshOptions options;
+    options.refine = GetParam();
+    const ramus::Mesh mesh = ramus::mesh_direct(s, options);
+    ASSERT_EQ(mesh.texture.size(), mesh.triangle_count());
+    EXPECT_EQ(mesh.texture, mesh.colour);
+    EXPECT_EQ(std::set<std::int32_t>(mesh.texture.begin(), mesh.texture.end()),
+              (std::set<std::int32_t>{1, 2, 3, 9}));
+    // Without @Tx there is nothing to carry.
+    const ramus::Skeleton plain = forked_tree();
+    EXPECT_FALSE(plain.has_textures());
+    EXPECT_TRUE(ramus::mesh_direct(plain, options).texture.empty());
+}
+
 TEST(TriangleColours, ADefaultTreeIsAll128) {
     const ramus::Grammar grammar =
         ramus::Grammar::parse("angle increment: 30\naxiom: F[+F][-F[+F]]F\n");

@@ -48,15 +48,16 @@ TEST(AbsoluteMoves, SetHeadingKeepsTheFrameRightHanded) {
 
 TEST(AbsoluteMoves, ModulesRamusDoesNotDrawAreWarned) {
     WordBuilder w;
-    w("F")("@L", {1})("@Tx", {2})("@M", {1})("F");
+    w("F")("@L", {1})("@Td", {2})("@M", {1})("F")("@Tx")("F");
     std::vector<ramus::Diagnostic> warnings;
     ramus::InterpretOptions options;
     options.warnings = &warnings;
     const ramus::Skeleton s = w.interpret({}, options);
-    EXPECT_EQ(s.size(), 3u);
+    EXPECT_EQ(s.size(), 4u);
     const std::string text = ramus_test::warning_text(warnings);
     EXPECT_NE(text.find("'@L(1)' (module 1"), std::string::npos) << text;
-    EXPECT_NE(text.find("'@Tx(2)' (module 2"), std::string::npos) << text;
+    EXPECT_NE(text.find("'@Td(2)' (module 2"), std::string::npos) << text;
+    EXPECT_NE(text.find("needs a texture id >= 0, @Tx(id)"), std::string::npos) << text;
     EXPECT_NE(text.find("does not draw"), std::string::npos) << text;
     EXPECT_NE(text.find("@M(x,y,z)"), std::string::npos) << text;
 }

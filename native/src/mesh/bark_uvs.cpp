@@ -7,6 +7,7 @@
 // mosaic. The first whose triangles all keep a positive UV area in float is kept.
 #include "mesh/direct_stitch.hpp"
 #include "mesh/mesher.hpp"
+#include "mesh/parallel.hpp"
 
 #include <glm/vec2.hpp>
 
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <numeric>
 #include <utility>
 #include <vector>
@@ -1443,9 +1445,18 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
             knot_of_parent[static_cast<std::size_t>(knots[k].parent_ring)] =
                 static_cast<std::int32_t>(k);
 
-    // The branches, parents first: each chain of bands from its first ring.
-    KnotMapper mapper(vertices, rings, maps, perimeter, tile_width);
+    // The branches, parents first, in waves: each chain of bands from its first ring walked to
+    // its knot (cheap, in order), then the wave's knots mapped on every thread (a knot's map
+    // reads its parent ring's map and writes its children's and its own triangles' UVs only, so
+    // the knots of one wave are independent and the result is the same for any thread count),
+    // then their children's chains make the next wave.
+    struct WaveKnot {
+        std::int32_t knot, ring;
+        bool continuous = false, mosaic = false;
+    };
+    std::vector<std::unique_ptr<KnotMapper>> mappers; // one per worker, made when first needed
     std::vector<std::int32_t> work;
+    std::vector<WaveKnot> wave;
     std::vector<BlendedChild> blended;
     for (std::size_t r = 0; r < rings.size(); ++r) {
         if (!rings[r].is_root) continue;
@@ -1455,40 +1466,65 @@ void add_bark_uvs(Mesh& mesh, const std::vector<dvec3>& vertices, const TreeRing
         m.set = true;
         work.push_back(static_cast<std::int32_t>(r));
     }
-    while (!work.empty()) {
-        auto r = static_cast<std::size_t>(work.back());
-        work.pop_back();
-        while (rings[r].out_band >= 0) {
-            const auto upper =
-                static_cast<std::size_t>(bands[static_cast<std::size_t>(rings[r].out_band)].upper);
-            RingMap& m = maps[upper];
-            m = maps[r];
-            m.v += band_dv(glm::distance(rings[r].center, rings[upper].center), m.wraps,
-                           perimeter[r], perimeter[upper]);
-            m.density = m.wraps / perimeter[upper];
-            m.seam = static_cast<std::int32_t>(
-                seam_rung(rings[r].count, rings[upper].count, maps[r].seam) % rings[upper].count);
-            r = upper;
-        }
-        const std::int32_t k = knot_of_parent[r];
-        if (k < 0) continue;
+    auto children_of = [&](std::int32_t k) {
         const Knot& knot = knots[static_cast<std::size_t>(k)];
-        const std::span<const std::int32_t> children(tree_rings.knot_children.data() +
-                                                         knot.first_child,
-                                                     static_cast<std::size_t>(knot.child_count));
-        const auto [first, end] = knot_triangles[static_cast<std::size_t>(k)];
-        if (end == first) continue;
-        if (mapper.map(mesh.triangles, first, end, static_cast<std::int32_t>(r), children,
-                       mesh.corner_uvs, corner_density)) {
-            ++stats.uv_knots_continuous;
+        return std::span<const std::int32_t>(tree_rings.knot_children.data() + knot.first_child,
+                                             static_cast<std::size_t>(knot.child_count));
+    };
+    while (!work.empty()) {
+        wave.clear();
+        for (const std::int32_t start : work) {
+            auto r = static_cast<std::size_t>(start);
+            while (rings[r].out_band >= 0) {
+                const auto upper = static_cast<std::size_t>(
+                    bands[static_cast<std::size_t>(rings[r].out_band)].upper);
+                RingMap& m = maps[upper];
+                m = maps[r];
+                m.v += band_dv(glm::distance(rings[r].center, rings[upper].center), m.wraps,
+                               perimeter[r], perimeter[upper]);
+                m.density = m.wraps / perimeter[upper];
+                m.seam = static_cast<std::int32_t>(
+                    seam_rung(rings[r].count, rings[upper].count, maps[r].seam) %
+                    rings[upper].count);
+                r = upper;
+            }
+            const std::int32_t k = knot_of_parent[r];
+            if (k < 0) continue;
+            const auto [first, end] = knot_triangles[static_cast<std::size_t>(k)];
+            if (end == first) continue;
+            wave.push_back({k, static_cast<std::int32_t>(r)});
+        }
+        work.clear();
+        constexpr std::size_t knots_per_chunk = 4;
+        const unsigned workers = split_items(wave.size(), options.threads, knots_per_chunk).workers;
+        while (mappers.size() < workers)
+            mappers.push_back(
+                std::make_unique<KnotMapper>(vertices, rings, maps, perimeter, tile_width));
+        for_each_item(wave.size(), options.threads, options.control, knots_per_chunk,
+                      [&](std::size_t i, unsigned worker) {
+                          WaveKnot& item = wave[i];
+                          const auto [first, end] =
+                              knot_triangles[static_cast<std::size_t>(item.knot)];
+                          KnotMapper& mapper = *mappers[worker];
+                          item.continuous =
+                              mapper.map(mesh.triangles, first, end, item.ring,
+                                         children_of(item.knot), mesh.corner_uvs, corner_density);
+                          item.mosaic = mapper.mosaic();
+                      });
+        for (const WaveKnot& item : wave) {
+            const std::span<const std::int32_t> children = children_of(item.knot);
+            if (item.continuous) {
+                ++stats.uv_knots_continuous;
+                for (const std::int32_t c : children)
+                    if (maps[static_cast<std::size_t>(c)].own)
+                        blended.push_back({c, static_cast<std::size_t>(item.knot)});
+            } else {
+                ++stats.uv_knots_island;
+            }
+            stats.uv_knots_mosaic += item.mosaic ? 1 : 0;
             for (const std::int32_t c : children)
-                if (maps[static_cast<std::size_t>(c)].own)
-                    blended.push_back({c, static_cast<std::size_t>(k)});
-        } else
-            ++stats.uv_knots_island;
-        stats.uv_knots_mosaic += mapper.mosaic() ? 1 : 0;
-        for (const std::int32_t c : children)
-            work.push_back(c);
+                work.push_back(c);
+        }
     }
     for (std::size_t r = 0; r < rings.size(); ++r)
         if (!maps[r].set) {
